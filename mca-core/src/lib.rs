@@ -1,0 +1,16 @@
+//! Core of the Movable Cellular Automata (MCA) method.
+//!
+//! * [`math`]: the dimension abstraction ([`math::D2`], [`math::D3`]) and symmetric tensors;
+//! * [`packing`]: a discretised specimen (automata and pairs with their face geometry);
+//! * [`lattice`], [`response`], [`switching`]: the traits the solver is generic over;
+//! * [`solver`]: the explicit many-body MCA solver.
+//!
+//! The reference formulation is `shared/design/formulation.md` of the project; section
+//! numbers in the docs refer to it.
+
+pub mod error;
+pub mod lattice;
+pub mod math;
+pub mod packing;
+
+pub use error::Error;
