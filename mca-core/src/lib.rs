@@ -14,3 +14,7 @@ pub mod math;
 pub mod packing;
 
 pub use error::Error;
+pub mod material;
+pub mod response;
+pub mod solver;
+pub mod switching;

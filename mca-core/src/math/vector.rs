@@ -43,6 +43,8 @@ pub trait VectorSpace:
     fn len() -> usize;
     /// Component `k`.
     fn get(&self, k: usize) -> Real;
+    /// Sets component `k`.
+    fn set(&mut self, k: usize, value: Real);
 }
 
 impl VectorSpace for Real {
@@ -65,6 +67,10 @@ impl VectorSpace for Real {
     #[inline]
     fn get(&self, _k: usize) -> Real {
         *self
+    }
+    #[inline]
+    fn set(&mut self, _k: usize, value: Real) {
+        *self = value;
     }
 }
 
@@ -90,6 +96,10 @@ macro_rules! impl_svector {
             #[inline]
             fn get(&self, k: usize) -> Real {
                 self[k]
+            }
+            #[inline]
+            fn set(&mut self, k: usize, value: Real) {
+                self[k] = value;
             }
         }
     };

@@ -1,0 +1,77 @@
+//! Solver settings.
+
+use crate::material::StressMode;
+use crate::math::Real;
+use serde::{Deserialize, Serialize};
+
+/// How the implicit pivot (mean-stress) coupling of a step is solved (formulation 4).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MeanStressScheme {
+    /// `dp = K_d dtheta` from the kinematic split (4.3): no iteration; exact only for
+    /// complete neighbourhoods in homogeneous states.
+    Explicit,
+    /// The seed's scheme: local predictor and one corrector sweep (4.2).
+    PredictorCorrector,
+    /// Diagonal-solved Jacobi sweeps from the local predictor until the relative change
+    /// is below `tol` or `max_sweeps` sweeps were made (4.2).
+    Converged {
+        /// Relative stopping tolerance.
+        tol: Real,
+        /// Sweep limit.
+        max_sweeps: u32,
+    },
+}
+
+impl Default for MeanStressScheme {
+    fn default() -> Self {
+        MeanStressScheme::Converged {
+            tol: 1e-6,
+            max_sweeps: 50,
+        }
+    }
+}
+
+/// Damping for quasi-static runs (formulation 10.3). All zero by default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Damping {
+    /// Cundall local non-viscous damping `alpha` in `[0, 1)`: each force component is
+    /// scaled by `1 - alpha sgn(F v)`. Does not move equilibria; quasi-static use only.
+    #[serde(default)]
+    pub local: Real,
+    /// Global viscous damping rate `gamma`, 1/s: `F -= gamma m v`, `T -= gamma J omega`.
+    #[serde(default)]
+    pub viscous: Real,
+}
+
+/// Settings of the explicit solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverConfig {
+    /// Stress-state mode (3D, plane strain, plane stress).
+    pub mode: StressMode,
+    /// Time step, s.
+    pub dt: Real,
+    /// Pivot coupling scheme.
+    pub mean_stress: MeanStressScheme,
+    /// Damping.
+    pub damping: Damping,
+    /// Bending and torsion couple factors `[beta_b, beta_t]` (formulation 7.2).
+    pub couple_factors: [Real; 2],
+    /// Check for non-finite values every this many steps (0: never).
+    pub check_every: u64,
+}
+
+impl SolverConfig {
+    /// Defaults for a mode and time step: converged pivot, no damping, couples on.
+    pub fn new(mode: StressMode, dt: Real) -> Self {
+        SolverConfig {
+            mode,
+            dt,
+            mean_stress: MeanStressScheme::default(),
+            damping: Damping::default(),
+            couple_factors: [1.0, 1.0],
+            check_every: 100,
+        }
+    }
+}

@@ -1,0 +1,440 @@
+//! The explicit many-body MCA solver (formulation 2-7, 10).
+//!
+//! [`Solver`] is generic over the dimension `D`, the response function `R` and the
+//! switching criterion `S`, so an elastic scene (`R::HAS_CORRECTION == false`,
+//! `S = Never`) compiles no plasticity and no switching code.
+//!
+//! One step (formulation 10.1): half kick, drift, pair kinematics with frame rotation,
+//! elastic predictor with the implicit pivot, radial return with the pair-consistent
+//! corrector, switching, gather of forces, torques and average stresses, damping and
+//! boundary conditions, half kick.
+
+mod boundary;
+mod config;
+mod gather;
+mod integrate;
+mod kinematics;
+mod mean_stress;
+mod plastic;
+mod state;
+mod timers;
+mod update;
+
+pub use boundary::{ForceBc, Profile, VelocityBc};
+pub use config::{Damping, MeanStressScheme, SolverConfig};
+pub use state::{pair_state, Automata, Incidence, Pairs};
+pub use timers::Timers;
+
+use crate::error::{Error, Result};
+use crate::material::{SplitConstants, StressMode};
+use crate::math::{Dim, Real, VectorSpace};
+use crate::packing::Packing;
+use crate::response::ResponseFunction;
+use crate::switching::{Never, SwitchingCriterion};
+
+/// Energy accounts, J (formulation 11, items 3-4).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energy {
+    /// Work stored in the pairs (elastic energy plus what plasticity dissipated), J.
+    pub pair_work: Real,
+    /// Energy removed by damping, J.
+    pub damping: Real,
+    /// Work done on the specimen by prescribed velocities and forces, J.
+    pub external: Real,
+    /// Energy released by pair switching, J.
+    pub fracture: Real,
+    /// Energy dissipated by friction, J.
+    pub friction: Real,
+}
+
+/// The explicit MCA solver.
+pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Never> {
+    /// Settings.
+    pub config: SolverConfig,
+    /// Constitutive law.
+    pub response: R,
+    /// Switching criterion.
+    pub criterion: S,
+    /// Automata.
+    pub automata: Automata<D, R::State>,
+    /// Pairs.
+    pub pairs: Pairs<D>,
+    /// Pairs of each automaton.
+    pub incidence: Incidence,
+    /// Prescribed velocities.
+    pub velocity_bcs: Vec<VelocityBc>,
+    /// Prescribed forces.
+    pub force_bcs: Vec<ForceBc>,
+    /// Simulated time, s.
+    pub time: Real,
+    /// Steps taken.
+    pub step: u64,
+    /// Energy accounts.
+    pub energy: Energy,
+    /// Time per phase.
+    pub timers: Timers,
+    /// Pivot sweeps of the last step.
+    pub last_sweeps: u32,
+    /// Reaction force of each velocity condition's group (the force the surroundings
+    /// apply to hold the prescribed components), N, updated every step.
+    pub reactions: Vec<D::Vector>,
+    consts: Vec<SplitConstants>,
+    // per-automaton scratch of the pivot solve
+    rhs: Vec<Real>,
+    diag: Vec<Real>,
+    dp_next: Vec<Real>,
+    // Velocity-condition masks: per automaton and component, the condition index + 1.
+    prescribed: Vec<[u16; 3]>,
+    rotation_fixed: Vec<bool>,
+    external_force: Vec<D::Vector>,
+}
+
+impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
+    /// Sets up a solver on a packing. Masses and inertias follow from the material
+    /// densities (formulation 1.4); pair compliances from the elastic constants (3.4).
+    pub fn new(
+        packing: &Packing<D>,
+        response: R,
+        criterion: S,
+        config: SolverConfig,
+    ) -> Result<Self> {
+        if (D::N == 3) != (config.mode == StressMode::ThreeD) {
+            return Err(Error::Invalid {
+                what: "mode".into(),
+                why: format!(
+                    "stress mode {} does not fit a {} scene",
+                    config.mode.name(),
+                    D::NAME
+                ),
+            });
+        }
+        if R::HAS_CORRECTION && config.mode == StressMode::PlaneStress {
+            return Err(Error::Invalid {
+                what: "mode".into(),
+                why: "plasticity in plane stress needs its own return map (formulation 6.5), \
+                      which is not implemented; use plane strain or 3D"
+                    .into(),
+            });
+        }
+        if !(config.dt.is_finite() && config.dt > 0.0) {
+            return Err(Error::Invalid {
+                what: "time_step".into(),
+                why: format!("dt = {} s; it must be > 0", config.dt),
+            });
+        }
+        if packing.is_empty() {
+            return Err(Error::Invalid {
+                what: "specimen".into(),
+                why: "the specimen holds no automaton".into(),
+            });
+        }
+        let nmat = response.materials();
+        let mut consts = Vec::with_capacity(nmat);
+        for m in 0..nmat {
+            let e = response.elastic(m as u16);
+            e.validate().map_err(|err| Error::Invalid {
+                what: format!("materials[{m}]"),
+                why: err.to_string(),
+            })?;
+            consts.push(e.split(config.mode));
+        }
+        if let Some(&bad) = packing.materials.iter().find(|&&m| m as usize >= nmat) {
+            return Err(Error::Invalid {
+                what: "material id".into(),
+                why: format!("an automaton uses material {bad}, but only {nmat} are defined"),
+            });
+        }
+        let density: Vec<Real> = consts.iter().map(|c| c.density).collect();
+        let mass = packing.masses(&density);
+        let inertia = packing.inertias(&mass);
+        let automata = Automata::from_packing(packing, mass, inertia);
+        let mut pairs = Pairs::from_packing(packing);
+        let incidence = Incidence::new(automata.len(), &pairs.ij);
+        for k in 0..pairs.len() {
+            let [i, j] = pairs.ij[k];
+            let ci = &consts[automata.material[i as usize] as usize];
+            let cj = &consts[automata.material[j as usize] as usize];
+            let [qi, qj] = pairs.q0[k];
+            let si = qi / ci.two_g;
+            let sj = qj / cj.two_g;
+            let c = si + sj;
+            pairs.compliance[k] = c;
+            pairs.weight[k] = si / c;
+            let g = &packing.pairs[k];
+            pairs.couple_stiffness[k] = [
+                config.couple_factors[0] * g.face_inertia / c,
+                config.couple_factors[1] * g.face_polar / c,
+            ];
+        }
+        let n = automata.len();
+        Ok(Solver {
+            config,
+            response,
+            criterion,
+            automata,
+            pairs,
+            incidence,
+            velocity_bcs: Vec::new(),
+            force_bcs: Vec::new(),
+            time: 0.0,
+            step: 0,
+            energy: Energy::default(),
+            timers: Timers::default(),
+            last_sweeps: 0,
+            reactions: Vec::new(),
+            consts,
+            rhs: vec![0.0; n],
+            diag: vec![0.0; n],
+            dp_next: vec![0.0; n],
+            prescribed: vec![[0; 3]; n],
+            rotation_fixed: vec![false; n],
+            external_force: vec![D::Vector::zero(); n],
+        })
+    }
+
+    /// Elastic split constants of each material in the scene's mode.
+    pub fn split_constants(&self) -> &[SplitConstants] {
+        &self.consts
+    }
+
+    /// Adds a prescribed-velocity condition. Automata of later conditions override
+    /// earlier ones component by component.
+    pub fn add_velocity_bc(&mut self, bc: VelocityBc) -> Result<()> {
+        self.check_group(&bc.name, &bc.group)?;
+        if bc.components.len() != D::N {
+            return Err(Error::Invalid {
+                what: format!("boundary `{}`", bc.name),
+                why: format!(
+                    "{} velocity components given, {} expected",
+                    bc.components.len(),
+                    D::N
+                ),
+            });
+        }
+        for p in bc.components.iter().flatten() {
+            p.validate().map_err(|why| Error::Invalid {
+                what: format!("boundary `{}` velocity", bc.name),
+                why,
+            })?;
+        }
+        let idx = self.velocity_bcs.len() as u16 + 1;
+        for &a in &bc.group {
+            for (k, c) in bc.components.iter().enumerate() {
+                if c.is_some() {
+                    self.prescribed[a as usize][k] = idx;
+                }
+            }
+            if bc.fix_rotation {
+                self.rotation_fixed[a as usize] = true;
+            }
+        }
+        self.velocity_bcs.push(bc);
+        self.reactions.push(D::Vector::zero());
+        Ok(())
+    }
+
+    /// Adds a prescribed-force condition.
+    pub fn add_force_bc(&mut self, bc: ForceBc) -> Result<()> {
+        self.check_group(&bc.name, &bc.group)?;
+        if bc.components.len() != D::N {
+            return Err(Error::Invalid {
+                what: format!("load `{}`", bc.name),
+                why: format!(
+                    "{} force components given, {} expected",
+                    bc.components.len(),
+                    D::N
+                ),
+            });
+        }
+        for p in bc.components.iter().flatten() {
+            p.validate().map_err(|why| Error::Invalid {
+                what: format!("load `{}` force", bc.name),
+                why,
+            })?;
+        }
+        self.force_bcs.push(bc);
+        Ok(())
+    }
+
+    fn check_group(&self, name: &str, group: &[u32]) -> Result<()> {
+        if group.is_empty() {
+            return Err(Error::Invalid {
+                what: format!("group `{name}`"),
+                why: "the group selects no automaton".into(),
+            });
+        }
+        if let Some(a) = group.iter().find(|&&a| a as usize >= self.automata.owned) {
+            return Err(Error::Invalid {
+                what: format!("group `{name}`"),
+                why: format!("automaton {a} does not exist"),
+            });
+        }
+        Ok(())
+    }
+
+    /// Advances `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<()> {
+        for _ in 0..n {
+            self.advance()?;
+        }
+        Ok(())
+    }
+
+    /// One velocity-Verlet step (formulation 10.1).
+    pub fn advance(&mut self) -> Result<()> {
+        let mut t = std::time::Instant::now();
+        self.half_kick_and_drift();
+        timers::lap(&mut t, &mut self.timers.integrate);
+        self.pair_kinematics();
+        timers::lap(&mut t, &mut self.timers.kinematics);
+        let sweeps = self.solve_pivot();
+        self.last_sweeps = sweeps;
+        self.timers.sweeps += sweeps as u64;
+        timers::lap(&mut t, &mut self.timers.mean_stress);
+        self.update_pairs();
+        timers::lap(&mut t, &mut self.timers.pair_update);
+        if R::HAS_CORRECTION {
+            self.gather_stress();
+            self.plastic_correction();
+            timers::lap(&mut t, &mut self.timers.plastic);
+        }
+        self.gather();
+        timers::lap(&mut t, &mut self.timers.gather);
+        self.time += self.config.dt;
+        self.step += 1;
+        self.finish_step();
+        timers::lap(&mut t, &mut self.timers.integrate);
+        self.timers.steps += 1;
+        if self.config.check_every > 0 && self.step % self.config.check_every == 0 {
+            self.check_finite()?;
+        }
+        Ok(())
+    }
+
+    /// Returns an error naming the first automaton with a non-finite position, velocity
+    /// or stress.
+    pub fn check_finite(&self) -> Result<()> {
+        let a = &self.automata;
+        for i in 0..a.owned {
+            let quantity = if !a.pos[i].is_finite() {
+                "position"
+            } else if !a.vel[i].is_finite() {
+                "velocity"
+            } else if !crate::math::SymTensor::is_finite(&a.stress[i]) {
+                "stress"
+            } else {
+                continue;
+            };
+            let stable = self.stable_time_step();
+            let hint = if self.config.dt > stable {
+                format!(
+                    "the time step {:.3e} s is above the stable estimate {:.3e} s",
+                    self.config.dt, stable
+                )
+            } else {
+                "check loads, materials and contacts for extreme values".into()
+            };
+            return Err(Error::NonFinite {
+                step: self.step,
+                automaton: i,
+                quantity,
+                hint,
+            });
+        }
+        Ok(())
+    }
+
+    /// Stable time step estimate `0.5 min r0 / max c_P` (formulation 10.2: the measured
+    /// critical factors are 0.65-0.76, so 0.5 is the hard limit), s.
+    pub fn stable_time_step(&self) -> Real {
+        let r0 = self
+            .pairs
+            .dist0
+            .iter()
+            .cloned()
+            .fold(Real::INFINITY, Real::min);
+        let cp = self.consts.iter().map(|c| c.p_wave).fold(0.0, Real::max);
+        0.5 * r0 / cp
+    }
+
+    /// Kinetic energy (translation and rotation), J.
+    pub fn kinetic_energy(&self) -> Real {
+        let a = &self.automata;
+        (0..a.owned)
+            .map(|i| {
+                0.5 * (a.mass[i] * a.vel[i].norm_squared()
+                    + a.inertia[i] * a.angvel[i].norm_squared())
+            })
+            .sum()
+    }
+
+    /// Total linear momentum, kg m/s.
+    pub fn momentum(&self) -> D::Vector {
+        let a = &self.automata;
+        let mut p = D::Vector::zero();
+        for i in 0..a.owned {
+            p += a.vel[i] * a.mass[i];
+        }
+        p
+    }
+
+    /// Total angular momentum about the origin, including spins, kg m^2/s.
+    pub fn angular_momentum(&self) -> D::AngVector {
+        let a = &self.automata;
+        let mut l = D::AngVector::zero();
+        for i in 0..a.owned {
+            l += D::cross(&a.pos[i], &(a.vel[i] * a.mass[i])) + a.angvel[i] * a.inertia[i];
+        }
+        l
+    }
+
+    /// Mean displacement of a group from its reference positions, m.
+    pub fn group_displacement(&self, group: &[u32]) -> D::Vector {
+        let a = &self.automata;
+        let mut u = D::Vector::zero();
+        for &g in group {
+            u += a.pos[g as usize] - a.ref_pos[g as usize];
+        }
+        u * (1.0 / group.len().max(1) as Real)
+    }
+
+    /// Mean position of a group, m.
+    pub fn group_centroid(&self, group: &[u32]) -> D::Vector {
+        let a = &self.automata;
+        let mut u = D::Vector::zero();
+        for &g in group {
+            u += a.pos[g as usize];
+        }
+        u * (1.0 / group.len().max(1) as Real)
+    }
+
+    /// Sum of the internal (pair) forces on a group, N.
+    pub fn group_force(&self, group: &[u32]) -> D::Vector {
+        let mut f = D::Vector::zero();
+        for &g in group {
+            f += self.automata.force[g as usize];
+        }
+        f
+    }
+
+    /// Volume-weighted mean of the average stress over a group, Pa.
+    pub fn group_stress(&self, group: &[u32]) -> D::Sym {
+        let a = &self.automata;
+        let mut s = D::Sym::default();
+        let mut v = 0.0;
+        for &g in group {
+            s += a.stress[g as usize] * a.volume[g as usize];
+            v += a.volume[g as usize];
+        }
+        s * (1.0 / v)
+    }
+
+    /// Total energy balance `kinetic + pair work + dissipation - external work`, J;
+    /// constant for a correct run (formulation 11.4).
+    pub fn energy_balance(&self) -> Real {
+        self.kinetic_energy() + self.energy.pair_work + self.energy.damping - self.energy.external
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,235 @@
+//! Per-automaton and per-pair state in struct-of-arrays form.
+
+use crate::math::{Dim, Real, VectorSpace};
+use crate::packing::Packing;
+
+/// Per-automaton state. Indices `0..owned` are the automata this solver integrates;
+/// any further entries are ghost copies of a neighbouring subdomain's boundary automata
+/// (read, never integrated).
+#[derive(Clone, Debug)]
+pub struct Automata<D: Dim, St> {
+    /// Number of owned (integrated) automata.
+    pub owned: usize,
+    /// Centre positions, m.
+    pub pos: Vec<D::Vector>,
+    /// Reference (initial) positions, m.
+    pub ref_pos: Vec<D::Vector>,
+    /// Velocities, m/s.
+    pub vel: Vec<D::Vector>,
+    /// Angular velocities, rad/s.
+    pub angvel: Vec<D::AngVector>,
+    /// Forces of the last evaluation, N.
+    pub force: Vec<D::Vector>,
+    /// Torques of the last evaluation, N m.
+    pub torque: Vec<D::AngVector>,
+    /// Inverse masses, 1/kg (0 for automata that never move).
+    pub inv_mass: Vec<Real>,
+    /// Masses, kg.
+    pub mass: Vec<Real>,
+    /// Scalar moments of inertia, kg m^2.
+    pub inertia: Vec<Real>,
+    /// Cell volumes `Omega`, m^3.
+    pub volume: Vec<Real>,
+    /// Material ids.
+    pub material: Vec<u16>,
+    /// Symmetrised average stress (formulation 5.1), Pa; `zz` is `sigma_zz` in 2D.
+    pub stress: Vec<D::Sym>,
+    /// Axial vector of the skew part of the average stress, Pa (diagnostic, 5.2).
+    pub skew: Vec<D::AngVector>,
+    /// Pivot mean stress `p` at the end of the last step, Pa.
+    pub pivot: Vec<Real>,
+    /// Pivot increment of the last step, Pa.
+    pub dpivot: Vec<Real>,
+    /// Out-of-plane normal stress of plane strain (PE-3), Pa.
+    pub sigma_zz: Vec<Real>,
+    /// Radial-return factor `M` of the last step (1 while elastic).
+    pub return_factor: Vec<Real>,
+    /// Constitutive state.
+    pub state: Vec<St>,
+    /// Number of broken (switched to unlinked) pairs of each automaton.
+    pub broken: Vec<u32>,
+}
+
+/// Pair states.
+pub mod pair_state {
+    /// Bonded: full law in tension and compression.
+    pub const LINKED: u8 = 0;
+    /// Unlinked: compression only with friction, or open.
+    pub const UNLINKED: u8 = 1;
+}
+
+/// Per-pair state, one record per pair (`i < j`), so Newton's third law is structural.
+#[derive(Clone, Debug)]
+pub struct Pairs<D: Dim> {
+    /// Automaton indices `[i, j]`.
+    pub ij: Vec<[u32; 2]>,
+    /// Face area `S`, m^2.
+    pub area: Vec<Real>,
+    /// Reference lever arms `[q0_ij, q0_ji]`, m.
+    pub q0: Vec<[Real; 2]>,
+    /// Current lever arm `q_ij` of `i`, m (`q_ji = r - q_ij`).
+    pub lever: Vec<Real>,
+    /// Reference distance `r0`, m.
+    pub dist0: Vec<Real>,
+    /// Distance at the end of the last step, m.
+    pub dist: Vec<Real>,
+    /// Unit normal from `i` to `j` at the end of the last step.
+    pub normal: Vec<D::Vector>,
+    /// Normal specific force on `i` along `+n`, Pa (tension positive).
+    pub sigma: Vec<Real>,
+    /// Tangential specific force on `i`, Pa.
+    pub tau: Vec<D::Vector>,
+    /// Couple on `i`, N m.
+    pub couple: Vec<D::AngVector>,
+    /// Pair compliance `C = q0_i / 2G_i + q0_j / 2G_j`, m/Pa.
+    pub compliance: Vec<Real>,
+    /// Series weight of side `i`, `w_i = q0_i / (2 G_i C)` (`w_j = 1 - w_i`).
+    pub weight: Vec<Real>,
+    /// Bending and torsion stiffness `[k_b, k_t]`, N m/rad.
+    pub couple_stiffness: Vec<[Real; 2]>,
+    /// Pair state ([`pair_state`]).
+    pub state: Vec<u8>,
+    /// Gap of unlinked pairs, m (`> 0` open).
+    pub gap: Vec<Real>,
+    /// Consecutive closed steps of unlinked pairs.
+    pub closed_steps: Vec<u32>,
+    /// Distance increment of this step (the part that enters the normal law), m.
+    pub dr: Vec<Real>,
+    /// Tangential sliding increment of this step, m.
+    pub dl: Vec<D::Vector>,
+    /// Relative rotation increment of this step, rad.
+    pub dphi: Vec<D::AngVector>,
+    /// Whether the pair transmits force this step.
+    pub active: Vec<bool>,
+}
+
+/// Incidence of pairs on automata in compressed-row form: the pairs of automaton `a` are
+/// `entries[offsets[a]..offsets[a+1]]`, each `2 * pair + side` with side 0 for `i`.
+#[derive(Clone, Debug, Default)]
+pub struct Incidence {
+    /// Row offsets, one more than the number of automata.
+    pub offsets: Vec<u32>,
+    /// `2 * pair + side`.
+    pub entries: Vec<u32>,
+}
+
+impl Incidence {
+    /// Builds the incidence of `ij` on `n` automata.
+    pub fn new(n: usize, ij: &[[u32; 2]]) -> Self {
+        let mut count = vec![0u32; n + 1];
+        for p in ij {
+            count[p[0] as usize + 1] += 1;
+            count[p[1] as usize + 1] += 1;
+        }
+        for a in 0..n {
+            count[a + 1] += count[a];
+        }
+        let offsets = count.clone();
+        let mut fill = count;
+        let mut entries = vec![0u32; 2 * ij.len()];
+        for (k, p) in ij.iter().enumerate() {
+            for side in 0..2 {
+                let a = p[side] as usize;
+                entries[fill[a] as usize] = 2 * k as u32 + side as u32;
+                fill[a] += 1;
+            }
+        }
+        Incidence { offsets, entries }
+    }
+
+    /// The entries of automaton `a`.
+    #[inline]
+    pub fn of(&self, a: usize) -> &[u32] {
+        &self.entries[self.offsets[a] as usize..self.offsets[a + 1] as usize]
+    }
+}
+
+impl<D: Dim, St: Copy + Default> Automata<D, St> {
+    /// Initial state from a packing and per-automaton masses and inertias.
+    pub fn from_packing(packing: &Packing<D>, mass: Vec<Real>, inertia: Vec<Real>) -> Self {
+        let n = packing.len();
+        Automata {
+            owned: n,
+            pos: packing.positions.clone(),
+            ref_pos: packing.positions.clone(),
+            vel: vec![D::Vector::zero(); n],
+            angvel: vec![D::AngVector::zero(); n],
+            force: vec![D::Vector::zero(); n],
+            torque: vec![D::AngVector::zero(); n],
+            inv_mass: mass.iter().map(|m| 1.0 / m).collect(),
+            mass,
+            inertia,
+            volume: packing.volumes.clone(),
+            material: packing.materials.clone(),
+            stress: vec![D::Sym::default(); n],
+            skew: vec![D::AngVector::zero(); n],
+            pivot: vec![0.0; n],
+            dpivot: vec![0.0; n],
+            sigma_zz: vec![0.0; n],
+            return_factor: vec![1.0; n],
+            state: vec![St::default(); n],
+            broken: vec![0; n],
+        }
+    }
+
+    /// Number of automata (owned and ghosts).
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there is no automaton.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+}
+
+impl<D: Dim> Pairs<D> {
+    /// Linked pairs of a packing, with zero initial forces.
+    pub fn from_packing(packing: &Packing<D>) -> Self {
+        let m = packing.pairs.len();
+        let mut p = Pairs {
+            ij: Vec::with_capacity(m),
+            area: Vec::with_capacity(m),
+            q0: Vec::with_capacity(m),
+            lever: Vec::with_capacity(m),
+            dist0: Vec::with_capacity(m),
+            dist: Vec::with_capacity(m),
+            normal: Vec::with_capacity(m),
+            sigma: vec![0.0; m],
+            tau: vec![D::Vector::zero(); m],
+            couple: vec![D::AngVector::zero(); m],
+            compliance: vec![0.0; m],
+            weight: vec![0.5; m],
+            couple_stiffness: vec![[0.0; 2]; m],
+            state: vec![pair_state::LINKED; m],
+            gap: vec![0.0; m],
+            closed_steps: vec![0; m],
+            dr: vec![0.0; m],
+            dl: vec![D::Vector::zero(); m],
+            dphi: vec![D::AngVector::zero(); m],
+            active: vec![true; m],
+        };
+        for g in &packing.pairs {
+            let d = packing.positions[g.j as usize] - packing.positions[g.i as usize];
+            let r = d.norm();
+            p.ij.push([g.i, g.j]);
+            p.area.push(g.area);
+            p.q0.push(g.q0);
+            p.lever.push(g.q0[0] * r / (g.q0[0] + g.q0[1]));
+            p.dist0.push(r);
+            p.dist.push(r);
+            p.normal.push(d * (1.0 / r));
+        }
+        p
+    }
+
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.ij.len()
+    }
+
+    /// True when there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.ij.is_empty()
+    }
+}

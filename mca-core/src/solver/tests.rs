@@ -1,0 +1,306 @@
+//! Solver unit tests on hand-built square and simple-cubic packings (the lattice crate's
+//! generators are tested on their own; these keep the core self-contained).
+
+use super::*;
+use crate::material::IsotropicElastic;
+use crate::math::{SymTensor, D2, D3};
+use crate::packing::PairGeometry;
+
+/// Elastic response for one material, local to these tests.
+struct Elastic(IsotropicElastic);
+impl<D: Dim> ResponseFunction<D> for Elastic {
+    type State = ();
+    fn materials(&self) -> usize {
+        1
+    }
+    fn elastic(&self, _id: u16) -> &IsotropicElastic {
+        &self.0
+    }
+}
+
+fn al() -> IsotropicElastic {
+    IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap()
+}
+
+fn square(nx: usize, ny: usize, d: Real) -> Packing<D2> {
+    let mut positions = Vec::new();
+    for y in 0..ny {
+        for x in 0..nx {
+            positions.push(D2::vector(&[(x as Real + 0.5) * d, (y as Real + 0.5) * d]));
+        }
+    }
+    let mut pairs = Vec::new();
+    let id = |x: usize, y: usize| (y * nx + x) as u32;
+    for y in 0..ny {
+        for x in 0..nx {
+            let g = |j| PairGeometry {
+                i: id(x, y),
+                j,
+                area: d,
+                q0: [0.5 * d, 0.5 * d],
+                face_inertia: d * d * d / 12.0,
+                face_polar: 0.0,
+            };
+            if x + 1 < nx {
+                pairs.push(g(id(x + 1, y)));
+            }
+            if y + 1 < ny {
+                pairs.push(g(id(x, y + 1)));
+            }
+        }
+    }
+    Packing {
+        lattice: "square".into(),
+        spacing: d,
+        thickness: 1.0,
+        volumes: vec![d * d; positions.len()],
+        materials: vec![0; positions.len()],
+        positions,
+        pairs,
+    }
+}
+
+fn cubic(n: usize, d: Real) -> Packing<D3> {
+    let mut positions = Vec::new();
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                positions.push(D3::vector(&[x as Real * d, y as Real * d, z as Real * d]));
+            }
+        }
+    }
+    let id = |x: usize, y: usize, z: usize| ((z * n + y) * n + x) as u32;
+    let mut pairs = Vec::new();
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let g = |j| PairGeometry {
+                    i: id(x, y, z),
+                    j,
+                    area: d * d,
+                    q0: [0.5 * d, 0.5 * d],
+                    face_inertia: d.powi(4) / 12.0,
+                    face_polar: d.powi(4) / 6.0,
+                };
+                if x + 1 < n {
+                    pairs.push(g(id(x + 1, y, z)));
+                }
+                if y + 1 < n {
+                    pairs.push(g(id(x, y + 1, z)));
+                }
+                if z + 1 < n {
+                    pairs.push(g(id(x, y, z + 1)));
+                }
+            }
+        }
+    }
+    Packing {
+        lattice: "sc".into(),
+        spacing: d,
+        thickness: 1.0,
+        volumes: vec![d * d * d; positions.len()],
+        materials: vec![0; positions.len()],
+        positions,
+        pairs,
+    }
+}
+
+/// Drives one step of the affine velocity field `v = L x` (spins = skew L) and returns
+/// the solver.
+fn affine_step<D: Dim>(
+    packing: &Packing<D>,
+    mode: StressMode,
+    l: &[[Real; 3]; 3],
+    dt: Real,
+    scheme: MeanStressScheme,
+) -> Solver<D, Elastic> {
+    let mut cfg = SolverConfig::new(mode, dt);
+    cfg.mean_stress = scheme;
+    let mut s: Solver<D, Elastic> = Solver::new(packing, Elastic(al()), Never, cfg).unwrap();
+    for a in 0..s.automata.len() {
+        let x = s.automata.pos[a];
+        let mut v = D::Vector::zero();
+        for r in 0..D::N {
+            let mut c = 0.0;
+            for q in 0..D::N {
+                c += l[r][q] * x.get(q);
+            }
+            v.set(r, c);
+        }
+        s.automata.vel[a] = v;
+        let w = if D::N == 2 {
+            0.5 * (l[1][0] - l[0][1])
+        } else {
+            0.0
+        };
+        let mut wv = D::AngVector::zero();
+        if D::N == 2 {
+            wv.set(0, w);
+        } else {
+            wv.set(0, 0.5 * (l[2][1] - l[1][2]));
+            wv.set(1, 0.5 * (l[0][2] - l[2][0]));
+            wv.set(2, 0.5 * (l[1][0] - l[0][1]));
+        }
+        s.automata.angvel[a] = wv;
+    }
+    s.advance().unwrap();
+    s
+}
+
+fn continuum(e: &[[Real; 3]; 3], mode: StressMode) -> Sym3Expect {
+    let m = al();
+    let g = m.shear();
+    let lam = m.lambda();
+    let lam_d = if mode == StressMode::PlaneStress {
+        2.0 * g * lam / (lam + 2.0 * g)
+    } else {
+        lam
+    };
+    let nd = if mode == StressMode::ThreeD { 3 } else { 2 };
+    let tr: Real = (0..nd).map(|k| e[k][k]).sum();
+    let mut s = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            s[a][b] = 2.0 * g * e[a][b] + if a == b { lam_d * tr } else { 0.0 };
+        }
+    }
+    if mode == StressMode::PlaneStrain {
+        s[2][2] = lam * tr;
+    }
+    if mode == StressMode::PlaneStress {
+        s[2][2] = 0.0;
+    }
+    s
+}
+type Sym3Expect = [[Real; 3]; 3];
+
+fn check_interior<D: Dim>(s: &Solver<D, Elastic>, expect: &Sym3Expect, full: usize) -> Real {
+    let mut worst: Real = 0.0;
+    let scale = expect
+        .iter()
+        .flatten()
+        .fold(0.0 as Real, |m, v| m.max(v.abs()));
+    let complete = |a: usize| s.incidence.of(a).len() == full;
+    for a in 0..s.automata.len() {
+        let deep = complete(a)
+            && s.incidence.of(a).iter().all(|&e| {
+                let [i, j] = s.pairs.ij[(e >> 1) as usize];
+                complete(i as usize) && complete(j as usize)
+            });
+        if !deep {
+            continue;
+        }
+        let t = s.automata.stress[a].to_sym3();
+        for r in 0..3 {
+            for c in 0..3 {
+                worst = worst.max((t.get(r, c) - expect[r][c]).abs() / scale);
+            }
+        }
+        let f = s.automata.force[a].norm() / (scale * s.pairs.area[0]);
+        worst = worst.max(f);
+    }
+    worst
+}
+
+/// The explicit pivot is exact for automata with complete neighbourhoods, so automata
+/// whose neighbours are all complete must carry the continuum stress and no force (up
+/// to the geometric term of order |eps| of a finite increment).
+#[test]
+fn patch_test_square_explicit_pivot() {
+    let p = square(7, 7, 1e-3);
+    let l = [[2e-6, 0.7e-6, 0.0], [0.7e-6, -1e-6, 0.0], [0.0; 3]];
+    for mode in [StressMode::PlaneStrain, StressMode::PlaneStress] {
+        let s = affine_step(&p, mode, &l, 1.0, MeanStressScheme::Explicit);
+        let mut e = [[0.0; 3]; 3];
+        for a in 0..2 {
+            for b in 0..2 {
+                e[a][b] = 0.5 * (l[a][b] + l[b][a]);
+            }
+        }
+        let err = check_interior(&s, &continuum(&e, mode), 4);
+        // Exact to first order: what is left is the geometric term of order |eps|.
+        assert!(err < 1e-6, "{mode:?}: {err}");
+    }
+}
+
+fn general_l() -> [[Real; 3]; 3] {
+    let mut l = [[0.0; 3]; 3];
+    l[0][0] = 1e-6;
+    l[1][1] = -0.4e-6;
+    l[2][2] = 0.3e-6;
+    l[0][1] = 0.7e-6;
+    l[1][0] = 0.2e-6;
+    l[1][2] = 0.5e-6;
+    l
+}
+
+fn sym_part(l: &[[Real; 3]; 3]) -> [[Real; 3]; 3] {
+    let mut e = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            e[a][b] = 0.5 * (l[a][b] + l[b][a]);
+        }
+    }
+    e
+}
+
+#[test]
+fn patch_test_cubic_explicit_pivot() {
+    let p = cubic(5, 1e-3);
+    // Symmetric: with a spin the stress rotates with the material by ~|W| dt, which is
+    // not a constitutive error (objectivity is tested on its own).
+    let l = sym_part(&general_l());
+    let s = affine_step(&p, StressMode::ThreeD, &l, 1.0, MeanStressScheme::Explicit);
+    let err = check_interior(&s, &continuum(&sym_part(&l), StressMode::ThreeD), 6);
+    assert!(err < 1e-6, "{err}");
+    // The residual is the geometric second-order term: a ten times smaller increment
+    // leaves a ten times smaller relative error.
+    let l10: Vec<[Real; 3]> = l
+        .iter()
+        .map(|r| [r[0] * 0.1, r[1] * 0.1, r[2] * 0.1])
+        .collect();
+    let l10 = [l10[0], l10[1], l10[2]];
+    let s10 = affine_step(
+        &p,
+        StressMode::ThreeD,
+        &l10,
+        1.0,
+        MeanStressScheme::Explicit,
+    );
+    let err10 = check_interior(&s10, &continuum(&sym_part(&l10), StressMode::ThreeD), 6);
+    assert!(err10 < 0.2 * err, "{err} -> {err10}");
+}
+
+/// With the converged pivot the free surfaces perturb the pivot of the first layers;
+/// the perturbation decays geometrically inwards (contraction about 0.5 per layer), so
+/// the centre of a 9^3 block is within 1e-3 of the continuum, and of an 11^3 block
+/// closer still.
+#[test]
+fn converged_pivot_approaches_continuum_inside() {
+    let l = general_l();
+    let expect = continuum(&sym_part(&l), StressMode::ThreeD);
+    let scheme = MeanStressScheme::Converged {
+        tol: 1e-12,
+        max_sweeps: 500,
+    };
+    let mut errs = Vec::new();
+    for n in [7, 9, 11] {
+        let s = affine_step(&cubic(n, 1e-3), StressMode::ThreeD, &l, 1.0, scheme);
+        let c = n / 2;
+        let centre = (c * n + c) * n + c;
+        let t = s.automata.stress[centre].to_sym3();
+        let scale = expect
+            .iter()
+            .flatten()
+            .fold(0.0 as Real, |m, v| m.max(v.abs()));
+        let mut e: Real = 0.0;
+        for r in 0..3 {
+            for q in 0..3 {
+                e = e.max((t.get(r, q) - expect[r][q]).abs() / scale);
+            }
+        }
+        errs.push(e);
+    }
+    assert!(errs[1] < 1e-3, "{errs:?}");
+    assert!(errs[2] < errs[1] && errs[1] < errs[0], "{errs:?}");
+}

@@ -1,0 +1,59 @@
+//! Where the time of a step goes.
+
+use std::time::Instant;
+
+/// Accumulated wall time per phase of a step, s.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Timers {
+    /// Pair kinematics and frame rotation.
+    pub kinematics: f64,
+    /// Pivot (mean-stress) solve.
+    pub mean_stress: f64,
+    /// Pair force update.
+    pub pair_update: f64,
+    /// Plastic correction.
+    pub plastic: f64,
+    /// Switching and contacts.
+    pub switching: f64,
+    /// Force, torque and stress gather.
+    pub gather: f64,
+    /// Integration, damping and boundary conditions.
+    pub integrate: f64,
+    /// Total pivot sweeps.
+    pub sweeps: u64,
+    /// Steps counted.
+    pub steps: u64,
+}
+
+impl Timers {
+    /// Sum of all phases, s.
+    pub fn total(&self) -> f64 {
+        self.kinematics
+            + self.mean_stress
+            + self.pair_update
+            + self.plastic
+            + self.switching
+            + self.gather
+            + self.integrate
+    }
+    /// Rows `(phase, seconds)` for reports.
+    pub fn rows(&self) -> [(&'static str, f64); 7] {
+        [
+            ("pair kinematics", self.kinematics),
+            ("mean-stress sweeps", self.mean_stress),
+            ("pair update", self.pair_update),
+            ("plastic correction", self.plastic),
+            ("switching", self.switching),
+            ("force gather", self.gather),
+            ("integration", self.integrate),
+        ]
+    }
+}
+
+/// Adds the time since `*t` to `acc` and restarts `*t`.
+#[inline]
+pub(crate) fn lap(t: &mut Instant, acc: &mut f64) {
+    let now = Instant::now();
+    *acc += (now - *t).as_secs_f64();
+    *t = now;
+}
