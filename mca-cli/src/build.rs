@@ -1,0 +1,561 @@
+//! From a [`Scene`] to a ready packing, materials, groups and boundary conditions.
+//!
+//! The only dimension-specific part is [`SceneDim`]: which lattices and modes a
+//! dimension accepts.
+
+use crate::scene::*;
+use anyhow::{anyhow, bail, Context, Result};
+use mca_core::lattice::Lattice;
+use mca_core::material::{IsotropicElastic, StressMode};
+use mca_core::math::{Dim, Real, VectorSpace, D2, D3};
+use mca_core::packing::Packing;
+use mca_core::solver::{ForceBc, MeanStressScheme, Profile, SolverConfig, VelocityBc};
+use mca_lattice::{Fcc, Hcp, Hexagonal, Sc, Shape, SpecimenBuilder, Square};
+
+/// What a dimension contributes to building a scene.
+pub trait SceneDim: Dim {
+    /// The lattice named in the scene.
+    fn lattice(cfg: &LatticeConfig) -> Result<Box<dyn Lattice<Self>>>;
+    /// The stress mode named in the header.
+    fn mode(header: &Header) -> Result<StressMode>;
+}
+
+impl SceneDim for D3 {
+    fn lattice(cfg: &LatticeConfig) -> Result<Box<dyn Lattice<D3>>> {
+        Ok(match cfg.kind.as_str() {
+            "sc" => Box::new(Sc::new(cfg.spacing)?),
+            "fcc" => Box::new(Fcc::new(cfg.spacing)?),
+            "hcp" => Box::new(Hcp::new(cfg.spacing)?),
+            "square" | "hex" => bail!(
+                "lattice.kind = \"{}\" is a 2D lattice, but scene.dimension = 3 (use sc, fcc or hcp)",
+                cfg.kind
+            ),
+            k => bail!("lattice.kind = \"{k}\" is unknown; 3D lattices are sc, fcc, hcp"),
+        })
+    }
+    fn mode(header: &Header) -> Result<StressMode> {
+        match header.mode.as_deref() {
+            None | Some("3d") => Ok(StressMode::ThreeD),
+            Some(m) => {
+                bail!("scene.mode = \"{m}\" applies to 2D scenes only; remove it for dimension 3")
+            }
+        }
+    }
+}
+
+impl SceneDim for D2 {
+    fn lattice(cfg: &LatticeConfig) -> Result<Box<dyn Lattice<D2>>> {
+        Ok(match cfg.kind.as_str() {
+            "square" => Box::new(Square::new(cfg.spacing, cfg.thickness)?),
+            "hex" | "hexagonal" => Box::new(Hexagonal::new(cfg.spacing, cfg.thickness)?),
+            "sc" | "fcc" | "hcp" => bail!(
+                "lattice.kind = \"{}\" is a 3D lattice, but scene.dimension = 2 (use square or hex)",
+                cfg.kind
+            ),
+            k => bail!("lattice.kind = \"{k}\" is unknown; 2D lattices are square, hex"),
+        })
+    }
+    fn mode(header: &Header) -> Result<StressMode> {
+        match header.mode.as_deref() {
+            None | Some("plane-strain") => Ok(StressMode::PlaneStrain),
+            Some("plane-stress") => Ok(StressMode::PlaneStress),
+            Some(m) => bail!("scene.mode = \"{m}\" is unknown; use plane-strain or plane-stress"),
+        }
+    }
+}
+
+/// A named group of automata.
+#[derive(Clone, Debug)]
+pub struct Group {
+    /// Name.
+    pub name: String,
+    /// Automata.
+    pub members: Vec<u32>,
+}
+
+/// A measurement resolved against groups.
+#[derive(Clone, Debug)]
+pub enum Measure {
+    /// Engineering strain between the centroids of two groups along an axis.
+    Strain {
+        /// Column name.
+        name: String,
+        /// Group indices.
+        groups: [usize; 2],
+        /// Axis index.
+        axis: usize,
+        /// Initial centroid distance, m.
+        length: Real,
+    },
+    /// Mean stress component over a group.
+    GroupStress {
+        /// Column name.
+        name: String,
+        /// Group index.
+        group: usize,
+        /// Component index in `[xx, yy, zz, xy, yz, xz]`.
+        component: usize,
+    },
+    /// Reaction of a velocity condition along an axis over an area.
+    Stress {
+        /// Column name.
+        name: String,
+        /// Velocity-condition index.
+        boundary: usize,
+        /// Axis index.
+        axis: usize,
+        /// Area, m^2.
+        area: Real,
+    },
+}
+
+/// A scene turned into solver inputs.
+pub struct Built<D: Dim> {
+    /// The packing.
+    pub packing: Packing<D>,
+    /// Materials in table order.
+    pub materials: Vec<IsotropicElastic>,
+    /// Solver settings (time step resolved).
+    pub config: SolverConfig,
+    /// Steps to run.
+    pub steps: u64,
+    /// Groups.
+    pub groups: Vec<Group>,
+    /// Velocity conditions.
+    pub velocity_bcs: Vec<VelocityBc>,
+    /// Force conditions.
+    pub force_bcs: Vec<ForceBc>,
+    /// Measurements.
+    pub measures: Vec<Measure>,
+    /// The stable estimate the time step was checked against, s.
+    pub stable_dt: Real,
+}
+
+fn vector<D: Dim>(v: &[f64], what: &str) -> Result<D::Vector> {
+    if v.len() != D::N {
+        bail!(
+            "{what} has {} components; a {} scene needs {}",
+            v.len(),
+            D::NAME,
+            D::N
+        );
+    }
+    if v.iter().any(|c| !c.is_finite()) {
+        bail!("{what} has a non-finite component");
+    }
+    Ok(D::vector(v))
+}
+
+/// Converts a shape description.
+pub fn shape<D: Dim>(s: &ShapeConfig, what: &str) -> Result<Shape<D>> {
+    Ok(match s {
+        ShapeConfig::Box { lo, hi } => {
+            let (l, h) = (
+                vector::<D>(lo, &format!("{what}.lo"))?,
+                vector::<D>(hi, &format!("{what}.hi"))?,
+            );
+            for k in 0..D::N {
+                if h.get(k) <= l.get(k) {
+                    bail!(
+                        "{what}: hi must exceed lo in every component (component {k}: {} <= {})",
+                        h.get(k),
+                        l.get(k)
+                    );
+                }
+            }
+            Shape::cuboid(l, h)
+        }
+        ShapeConfig::Ball { centre, radius } => {
+            if !(*radius > 0.0) {
+                bail!("{what}.radius = {radius} m; it must be > 0");
+            }
+            Shape::ball(vector::<D>(centre, &format!("{what}.centre"))?, *radius)
+        }
+        ShapeConfig::Cylinder {
+            centre,
+            axis,
+            radius,
+            half_length,
+        } => {
+            if !(*radius > 0.0 && *half_length > 0.0) {
+                bail!("{what}: radius and half_length must be > 0");
+            }
+            let a = vector::<D>(axis, &format!("{what}.axis"))?;
+            let norm = a.norm();
+            if norm == 0.0 {
+                bail!("{what}.axis must not be zero");
+            }
+            Shape::cylinder(
+                vector::<D>(centre, &format!("{what}.centre"))?,
+                a * (1.0 / norm),
+                *radius,
+                *half_length,
+            )
+        }
+        ShapeConfig::HalfSpace { point, normal } => {
+            let n = vector::<D>(normal, &format!("{what}.normal"))?;
+            let norm = n.norm();
+            if norm == 0.0 {
+                bail!("{what}.normal must not be zero");
+            }
+            Shape::half_space(
+                vector::<D>(point, &format!("{what}.point"))?,
+                n * (1.0 / norm),
+            )
+        }
+        ShapeConfig::Union { shapes } => Shape::union(
+            shapes
+                .iter()
+                .enumerate()
+                .map(|(k, s)| shape::<D>(s, &format!("{what}.shapes[{k}]")))
+                .collect::<Result<_>>()?,
+        ),
+        ShapeConfig::Intersection { shapes } => Shape::intersection(
+            shapes
+                .iter()
+                .enumerate()
+                .map(|(k, s)| shape::<D>(s, &format!("{what}.shapes[{k}]")))
+                .collect::<Result<_>>()?,
+        ),
+        ShapeConfig::Difference { base, minus } => shape::<D>(base, &format!("{what}.base"))?
+            .difference(shape::<D>(minus, &format!("{what}.minus"))?),
+    })
+}
+
+fn axis_index<D: Dim>(axis: &str, what: &str) -> Result<usize> {
+    let k = match axis {
+        "x" => 0,
+        "y" => 1,
+        "z" => 2,
+        _ => bail!("{what} = \"{axis}\"; use x, y or z"),
+    };
+    if k >= D::N {
+        bail!("{what} = \"{axis}\" does not exist in a {} scene", D::NAME);
+    }
+    Ok(k)
+}
+
+fn profile(c: &ComponentConfig, what: &str) -> Result<Option<Profile>> {
+    Ok(match c {
+        ComponentConfig::Word(w) if w == "free" => None,
+        ComponentConfig::Word(w) => {
+            bail!("{what} = \"{w}\"; use \"free\", a number or a table [[t, v], ...]")
+        }
+        ComponentConfig::Value(v) => Some(Profile::Constant(*v)),
+        ComponentConfig::Table(t) => Some(Profile::Table(t.clone())),
+    })
+}
+
+fn material(m: &MaterialConfig, k: usize) -> Result<IsotropicElastic> {
+    let what = format!("material[{k}] (\"{}\")", m.name);
+    let e = match (m.young, m.poisson, m.bulk, m.shear) {
+        (Some(e), Some(nu), None, None) => IsotropicElastic::new(e, nu, m.density),
+        (None, None, Some(k), Some(g)) => IsotropicElastic::from_bulk_shear(k, g, m.density),
+        _ => bail!("{what}: give either young and poisson, or bulk and shear"),
+    };
+    e.with_context(|| what)
+}
+
+/// Resolves a scene for dimension `D`.
+pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
+    if scene.materials.is_empty() {
+        bail!("the scene defines no [[material]]");
+    }
+    let materials = scene
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(k, m)| material(m, k))
+        .collect::<Result<Vec<_>>>()?;
+    let mode = D::mode(&scene.scene)?;
+    let lattice = D::lattice(&scene.lattice).context("in [lattice]")?;
+    let orientation = D::rotation_from_degrees(&scene.lattice.orientation).ok_or_else(|| {
+        anyhow!(
+            "lattice.orientation has {} angles; a {} scene takes {}",
+            scene.lattice.orientation.len(),
+            D::NAME,
+            if D::N == 2 { "[theta]" } else { "[z, y, x]" }
+        )
+    })?;
+    let spec = shape::<D>(&scene.specimen.shape, "specimen.shape")?;
+    let mut regions = Vec::new();
+    for (k, r) in scene.regions.iter().enumerate() {
+        let id = scene
+            .materials
+            .iter()
+            .position(|m| m.name == r.material)
+            .ok_or_else(|| {
+                anyhow!(
+                    "region[{k}].material = \"{}\" is not a defined material",
+                    r.material
+                )
+            })?;
+        regions.push((
+            shape::<D>(&r.shape, &format!("region[{k}].shape"))?,
+            id as u16,
+        ));
+    }
+    let packing = SpecimenBuilder::new(lattice.as_ref(), spec)
+        .orientation(orientation)
+        .regions(regions)
+        .build()
+        .context("while generating the specimen")?;
+    let (lo, hi) = mca_core::math::bounds::<D>(&packing.positions).expect("non-empty packing");
+    let d = packing.spacing;
+    let mut groups = Vec::new();
+    for (k, g) in scene.groups.iter().enumerate() {
+        let what = format!("group[{k}] (\"{}\")", g.name);
+        if groups.iter().any(|h: &Group| h.name == g.name) {
+            bail!("{what}: the name is used twice");
+        }
+        let members: Vec<u32> = match (&g.shape, &g.side) {
+            (Some(s), None) => {
+                let s = shape::<D>(s, &format!("{what}.shape"))?;
+                (0..packing.len() as u32)
+                    .filter(|&a| s.contains(&packing.positions[a as usize]))
+                    .collect()
+            }
+            (None, Some(side)) => {
+                let (ax, max) = match side.split_once('-') {
+                    Some((a, "min")) => (axis_index::<D>(a, &format!("{what}.side"))?, false),
+                    Some((a, "max")) => (axis_index::<D>(a, &format!("{what}.side"))?, true),
+                    _ => bail!("{what}.side = \"{side}\"; use e.g. y-min or x-max"),
+                };
+                let depth = g.layers.unwrap_or(0.5) * d;
+                (0..packing.len() as u32)
+                    .filter(|&a| {
+                        let c = packing.positions[a as usize].get(ax);
+                        if max {
+                            c >= hi.get(ax) - depth
+                        } else {
+                            c <= lo.get(ax) + depth
+                        }
+                    })
+                    .collect()
+            }
+            _ => bail!("{what}: give exactly one of shape or side"),
+        };
+        if members.is_empty() {
+            bail!("{what} selects no automaton");
+        }
+        groups.push(Group {
+            name: g.name.clone(),
+            members,
+        });
+    }
+    let find = |name: &str, what: &str| -> Result<usize> {
+        groups
+            .iter()
+            .position(|g| g.name == name)
+            .ok_or_else(|| anyhow!("{what} = \"{name}\" is not a defined [[group]]"))
+    };
+    let mut velocity_bcs = Vec::new();
+    for (k, b) in scene.boundaries.iter().enumerate() {
+        let what = format!("boundary[{k}]");
+        let g = find(&b.group, &format!("{what}.group"))?;
+        if b.velocity.len() != D::N {
+            bail!(
+                "{what}.velocity has {} entries; a {} scene needs {}",
+                b.velocity.len(),
+                D::NAME,
+                D::N
+            );
+        }
+        let components = b
+            .velocity
+            .iter()
+            .enumerate()
+            .map(|(c, v)| profile(v, &format!("{what}.velocity[{c}]")))
+            .collect::<Result<Vec<_>>>()?;
+        velocity_bcs.push(VelocityBc {
+            name: b.group.clone(),
+            group: groups[g].members.clone(),
+            components,
+            fix_rotation: b.fix_rotation,
+        });
+    }
+    let mut force_bcs = Vec::new();
+    for (k, l) in scene.loads.iter().enumerate() {
+        let what = format!("load[{k}]");
+        let g = find(&l.group, &format!("{what}.group"))?;
+        if l.force.len() != D::N {
+            bail!(
+                "{what}.force has {} entries; a {} scene needs {}",
+                l.force.len(),
+                D::NAME,
+                D::N
+            );
+        }
+        let components = l
+            .force
+            .iter()
+            .enumerate()
+            .map(|(c, v)| profile(v, &format!("{what}.force[{c}]")))
+            .collect::<Result<Vec<_>>>()?;
+        force_bcs.push(ForceBc {
+            name: l.group.clone(),
+            group: groups[g].members.clone(),
+            components,
+        });
+    }
+    // Time step.
+    let r0 = packing
+        .pairs
+        .iter()
+        .map(|p| p.q0[0] + p.q0[1])
+        .fold(Real::INFINITY, Real::min)
+        .min(d);
+    let cp = materials
+        .iter()
+        .map(|m| m.split(mode).p_wave)
+        .fold(0.0, Real::max);
+    let stable_dt = 0.5 * r0 / cp;
+    let run = &scene.run;
+    if !(run.safety > 0.0 && run.safety <= 0.5) {
+        bail!(
+            "run.safety = {}; it must be in (0, 0.5] (the measured critical factor is 0.65)",
+            run.safety
+        );
+    }
+    let dt = match &run.time_step {
+        TimeStepConfig::Word(w) if w == "auto" => run.safety * r0 / cp,
+        TimeStepConfig::Word(w) => {
+            bail!("run.time_step = \"{w}\"; use \"auto\" or a value in seconds")
+        }
+        TimeStepConfig::Value(v) => {
+            if !(*v > 0.0) {
+                bail!("run.time_step = {v} s; it must be > 0");
+            }
+            if *v > stable_dt {
+                bail!(
+                    "run.time_step = {v:.4e} s is above the stable limit {stable_dt:.4e} s \
+                     (0.5 r0/c_P with r0 = {r0:.4e} m, c_P = {cp:.1} m/s); lower it or use \"auto\""
+                );
+            }
+            *v
+        }
+    };
+    let steps = match (run.steps, run.duration) {
+        (Some(n), None) => n,
+        (None, Some(t)) if t > 0.0 => (t / dt).ceil() as u64,
+        (None, Some(t)) => bail!("run.duration = {t} s; it must be > 0"),
+        _ => bail!("[run] needs exactly one of steps or duration"),
+    };
+    let d_ok = run.damping.local >= 0.0 && run.damping.local < 1.0 && run.damping.viscous >= 0.0;
+    if !d_ok {
+        bail!("run.damping: local must be in [0, 1) and viscous >= 0");
+    }
+    let mut config = SolverConfig::new(mode, dt);
+    config.mean_stress = run.mean_stress.unwrap_or_default();
+    if let MeanStressScheme::Converged { tol, max_sweeps } = config.mean_stress {
+        if !(tol > 0.0) || max_sweeps == 0 {
+            bail!("run.mean_stress: tol must be > 0 and max_sweeps >= 1");
+        }
+    }
+    config.damping = run.damping;
+    // Measures.
+    let mut measures = Vec::new();
+    for (k, m) in scene.measures.iter().enumerate() {
+        let what = format!("measure[{k}]");
+        measures.push(match m {
+            MeasureConfig::Strain {
+                name,
+                groups: gs,
+                axis,
+            } => {
+                let a = find(&gs[0], &format!("{what}.groups[0]"))?;
+                let b = find(&gs[1], &format!("{what}.groups[1]"))?;
+                let ax = axis_index::<D>(axis, &format!("{what}.axis"))?;
+                let ca = centroid::<D>(&packing, &groups[a].members);
+                let cb = centroid::<D>(&packing, &groups[b].members);
+                let length = (cb.get(ax) - ca.get(ax)).abs();
+                if length == 0.0 {
+                    bail!("{what}: the two groups have the same centroid along {axis}");
+                }
+                Measure::Strain {
+                    name: name.clone(),
+                    groups: [a, b],
+                    axis: ax,
+                    length,
+                }
+            }
+            MeasureConfig::Stress {
+                name,
+                group,
+                axis,
+                area,
+            } => {
+                let boundary = scene
+                    .boundaries
+                    .iter()
+                    .position(|b| &b.group == group)
+                    .ok_or_else(|| anyhow!("{what}.group = \"{group}\" has no [[boundary]]"))?;
+                let ax = axis_index::<D>(axis, &format!("{what}.axis"))?;
+                let area = match area {
+                    Some(a) if *a > 0.0 => *a,
+                    Some(a) => bail!("{what}.area = {a}; it must be > 0"),
+                    None => cross_section::<D>(&packing, ax),
+                };
+                Measure::Stress {
+                    name: name.clone(),
+                    boundary,
+                    axis: ax,
+                    area,
+                }
+            }
+            MeasureConfig::GroupStress {
+                name,
+                group,
+                component,
+            } => {
+                let g = find(group, &format!("{what}.group"))?;
+                let names = ["xx", "yy", "zz", "xy", "yz", "xz"];
+                let c = names.iter().position(|n| n == component).ok_or_else(|| {
+                    anyhow!("{what}.component = \"{component}\"; use one of {names:?}")
+                })?;
+                Measure::GroupStress {
+                    name: name.clone(),
+                    group: g,
+                    component: c,
+                }
+            }
+        });
+    }
+    Ok(Built {
+        packing,
+        materials,
+        config,
+        steps,
+        groups,
+        velocity_bcs,
+        force_bcs,
+        measures,
+        stable_dt,
+    })
+}
+
+fn centroid<D: Dim>(p: &Packing<D>, members: &[u32]) -> D::Vector {
+    let mut c = D::Vector::zero();
+    for &m in members {
+        c += p.positions[m as usize];
+    }
+    c * (1.0 / members.len() as Real)
+}
+
+/// Cross-section of a prismatic specimen normal to `axis`: its volume over its height,
+/// the height being the number of distinct layers along the axis times the layer
+/// spacing (exact for lattices whose layers are equally spaced along the axis).
+pub fn cross_section<D: Dim>(p: &Packing<D>, axis: usize) -> Real {
+    let mut levels: Vec<Real> = p.positions.iter().map(|x| x.get(axis)).collect();
+    levels.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let tol = 1e-6 * p.spacing;
+    levels.dedup_by(|a, b| (*a - *b).abs() <= tol);
+    let volume: Real = p.volumes.iter().sum();
+    let height = if levels.len() > 1 {
+        let span = levels[levels.len() - 1] - levels[0];
+        span * levels.len() as Real / (levels.len() - 1) as Real
+    } else {
+        p.spacing
+    };
+    volume / height
+}

@@ -1,0 +1,323 @@
+//! The scene file: a TOML document describing a whole simulation.
+//!
+//! Every table rejects unknown keys. Units are SI throughout (m, s, Pa, kg/m^3, N).
+//! See `docs/scene-reference.md` for every key.
+
+use serde::{Deserialize, Serialize};
+
+/// A complete scene.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Name and dimension.
+    pub scene: Header,
+    /// Material table; automata refer to materials by name through `region`.
+    #[serde(rename = "material")]
+    pub materials: Vec<MaterialConfig>,
+    /// The initial packing.
+    pub lattice: LatticeConfig,
+    /// Specimen shape.
+    pub specimen: SpecimenConfig,
+    /// Material regions (later entries win); automata outside every region get the
+    /// first material.
+    #[serde(default, rename = "region")]
+    pub regions: Vec<RegionConfig>,
+    /// Named groups of automata.
+    #[serde(default, rename = "group")]
+    pub groups: Vec<GroupConfig>,
+    /// Prescribed velocities.
+    #[serde(default, rename = "boundary")]
+    pub boundaries: Vec<BoundaryConfig>,
+    /// Prescribed forces.
+    #[serde(default, rename = "load")]
+    pub loads: Vec<LoadConfig>,
+    /// Run control.
+    pub run: RunConfig,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// Derived measurements written to the CSV series.
+    #[serde(default, rename = "measure")]
+    pub measures: Vec<MeasureConfig>,
+}
+
+/// `[scene]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Header {
+    /// Free-text name.
+    #[serde(default)]
+    pub name: String,
+    /// 2 or 3.
+    pub dimension: u8,
+    /// 2D only: `plane-strain` (default) or `plane-stress`.
+    #[serde(default)]
+    pub mode: Option<String>,
+}
+
+/// `[[material]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialConfig {
+    /// Name used by regions.
+    pub name: String,
+    /// Young's modulus, Pa (or give `bulk` and `shear`).
+    #[serde(default)]
+    pub young: Option<f64>,
+    /// Poisson's ratio.
+    #[serde(default)]
+    pub poisson: Option<f64>,
+    /// Bulk modulus, Pa.
+    #[serde(default)]
+    pub bulk: Option<f64>,
+    /// Shear modulus, Pa.
+    #[serde(default)]
+    pub shear: Option<f64>,
+    /// Density, kg/m^3.
+    pub density: f64,
+}
+
+/// `[lattice]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeConfig {
+    /// `sc`, `fcc`, `hcp` (3D) or `square`, `hex` (2D).
+    pub kind: String,
+    /// Automaton size (nearest-neighbour distance), m.
+    pub spacing: f64,
+    /// Lattice orientation in degrees: `[theta]` in 2D, `[z, y, x]` in 3D.
+    #[serde(default)]
+    pub orientation: Vec<f64>,
+    /// Out-of-plane thickness of 2D scenes, m.
+    #[serde(default = "one")]
+    pub thickness: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A shape, tagged by `type`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ShapeConfig {
+    /// Axis-aligned box `[lo, hi]`.
+    Box {
+        /// Lower corner, m.
+        lo: Vec<f64>,
+        /// Upper corner, m.
+        hi: Vec<f64>,
+    },
+    /// Disc (2D) or sphere (3D).
+    Ball {
+        /// Centre, m.
+        centre: Vec<f64>,
+        /// Radius, m.
+        radius: f64,
+    },
+    /// Cylinder about an axis (a slab in 2D).
+    Cylinder {
+        /// Centre, m.
+        centre: Vec<f64>,
+        /// Axis direction.
+        axis: Vec<f64>,
+        /// Radius, m.
+        radius: f64,
+        /// Half length along the axis, m.
+        half_length: f64,
+    },
+    /// Points with `(x - point) . normal <= 0`.
+    HalfSpace {
+        /// A point on the plane, m.
+        point: Vec<f64>,
+        /// Outward normal.
+        normal: Vec<f64>,
+    },
+    /// Points in any member.
+    Union {
+        /// Members.
+        shapes: Vec<ShapeConfig>,
+    },
+    /// Points in every member.
+    Intersection {
+        /// Members.
+        shapes: Vec<ShapeConfig>,
+    },
+    /// Points of `base` not in `minus` (a plate with a hole, a notch).
+    Difference {
+        /// The shape to cut from.
+        base: Box<ShapeConfig>,
+        /// The shape cut away.
+        minus: Box<ShapeConfig>,
+    },
+}
+
+/// `[specimen]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpecimenConfig {
+    /// The specimen's shape.
+    pub shape: ShapeConfig,
+}
+
+/// `[[region]]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionConfig {
+    /// Material name.
+    pub material: String,
+    /// Where it applies.
+    pub shape: ShapeConfig,
+}
+
+/// `[[group]]`: by shape, or the automata within `layers` automaton sizes of a side
+/// (`x-min`, `x-max`, `y-min`, ...).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupConfig {
+    /// Name used by boundaries, loads and measures.
+    pub name: String,
+    /// Select by shape.
+    #[serde(default)]
+    pub shape: Option<ShapeConfig>,
+    /// Select by side of the specimen, e.g. `y-max`.
+    #[serde(default)]
+    pub side: Option<String>,
+    /// Depth of a side selection in automaton sizes (default 0.5: the outer layer).
+    #[serde(default)]
+    pub layers: Option<f64>,
+}
+
+/// A velocity or force component: `"free"`, a number, or a table `[[t, value], ...]`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum ComponentConfig {
+    /// `"free"`.
+    Word(String),
+    /// A constant.
+    Value(f64),
+    /// Piecewise-linear table of `[time, value]`.
+    Table(Vec<[f64; 2]>),
+}
+
+/// `[[boundary]]`: prescribed velocity components of a group.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryConfig {
+    /// Group name.
+    pub group: String,
+    /// One entry per component, m/s.
+    pub velocity: Vec<ComponentConfig>,
+    /// Hold rotations at zero.
+    #[serde(default)]
+    pub fix_rotation: bool,
+}
+
+/// `[[load]]`: prescribed total force on a group.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadConfig {
+    /// Group name.
+    pub group: String,
+    /// One entry per component, N.
+    pub force: Vec<ComponentConfig>,
+}
+
+/// A time step: `"auto"` or seconds.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum TimeStepConfig {
+    /// `"auto"`.
+    Word(String),
+    /// Seconds.
+    Value(f64),
+}
+
+/// `[run]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// Number of steps (or give `duration`).
+    #[serde(default)]
+    pub steps: Option<u64>,
+    /// Simulated time, s.
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// `"auto"` (default) or a value in s.
+    #[serde(default = "auto")]
+    pub time_step: TimeStepConfig,
+    /// Safety factor of `"auto"`: `dt = safety r0_min / c_P,max` (default 0.3, at most 0.5).
+    #[serde(default = "safety")]
+    pub safety: f64,
+    /// Pivot scheme (default converged, tol 1e-6).
+    #[serde(default)]
+    pub mean_stress: Option<mca_core::solver::MeanStressScheme>,
+    /// Damping.
+    #[serde(default)]
+    pub damping: mca_core::solver::Damping,
+}
+
+fn auto() -> TimeStepConfig {
+    TimeStepConfig::Word("auto".into())
+}
+fn safety() -> f64 {
+    0.3
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Write a CSV row every this many steps (0: only the first and last).
+    #[serde(default = "every")]
+    pub every: u64,
+}
+
+fn every() -> u64 {
+    100
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        OutputConfig { every: every() }
+    }
+}
+
+/// `[[measure]]`: a derived quantity in the CSV series.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MeasureConfig {
+    /// Engineering strain between two groups along an axis: change of the distance of
+    /// their centroids over its initial value.
+    Strain {
+        /// Column name.
+        name: String,
+        /// The two groups.
+        groups: [String; 2],
+        /// `x`, `y` or `z`.
+        axis: String,
+    },
+    /// Reaction force of a boundary's group along an axis over an area (Pa). Without an
+    /// area, the specimen's cross-section normal to the axis (volume over height).
+    Stress {
+        /// Column name.
+        name: String,
+        /// Group of a `[[boundary]]`.
+        group: String,
+        /// `x`, `y` or `z`.
+        axis: String,
+        /// Area, m^2 (2D: length times thickness).
+        #[serde(default)]
+        area: Option<f64>,
+    },
+    /// Volume-weighted mean of one component of the automata's average stress over a
+    /// group (Pa): a gauge-section stress, free of the surface layer.
+    GroupStress {
+        /// Column name.
+        name: String,
+        /// Group name.
+        group: String,
+        /// `xx`, `yy`, `zz`, `xy`, `yz` or `xz`.
+        component: String,
+    },
+}

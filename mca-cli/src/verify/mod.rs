@@ -1,0 +1,141 @@
+//! `mca verify`: the verification suite against analytic solutions.
+//!
+//! Each case builds a scene from text (the same path a user's scene takes), runs it
+//! quasi-statically, and compares measured quantities with the continuum values.
+//! JSON: `{"cases":[{"name","dimension","lattice","quantity","expected","measured",
+//! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
+
+mod elastic;
+
+use anyhow::Result;
+use serde::Serialize;
+use std::path::Path;
+
+/// One measured quantity of one case.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseResult {
+    /// Case name.
+    pub name: String,
+    /// `3d`, `2d-plane-strain` or `2d-plane-stress`.
+    pub dimension: String,
+    /// `sc`, `fcc`, `hcp`, `square` or `hex`.
+    pub lattice: String,
+    /// Quantity from the documented vocabulary (`youngs_modulus`, `poisson_ratio`, ...).
+    pub quantity: String,
+    /// Analytic value (SI units).
+    pub expected: f64,
+    /// Measured value.
+    pub measured: f64,
+    /// `|measured - expected| / |expected|` (for an expected 0: `|measured|` over the
+    /// scale named in the case).
+    pub rel_error: f64,
+    /// Largest accepted `rel_error`; `null` for report-only cases.
+    pub tolerance: Option<f64>,
+    /// `rel_error <= tolerance` (true for report-only cases).
+    pub passed: bool,
+    /// Automata in the specimen.
+    pub automata: usize,
+    /// Wall time of the case, s.
+    pub wall_s: f64,
+    /// `explicit` or `static`.
+    pub solver: String,
+}
+
+impl CaseResult {
+    /// A result comparing `measured` with `expected`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: &str,
+        dimension: &str,
+        lattice: &str,
+        quantity: &str,
+        expected: f64,
+        measured: f64,
+        tolerance: Option<f64>,
+        automata: usize,
+        wall_s: f64,
+    ) -> Self {
+        let rel_error = ((measured - expected) / expected).abs();
+        let passed = match tolerance {
+            Some(t) => rel_error <= t,
+            None => true,
+        };
+        CaseResult {
+            name: name.into(),
+            dimension: dimension.into(),
+            lattice: lattice.into(),
+            quantity: quantity.into(),
+            expected,
+            measured,
+            rel_error,
+            tolerance,
+            passed,
+            automata,
+            wall_s,
+            solver: "explicit".into(),
+        }
+    }
+}
+
+/// All cases, quick or full size.
+pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
+    let mut out = Vec::new();
+    for case in elastic::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    Ok(out)
+}
+
+/// Prints the table, writes the JSON, and fails when a case fails.
+pub fn main(quick: bool, json: Option<&Path>, filter: Option<&str>) -> Result<()> {
+    let results = cases(quick, filter)?;
+    println!(
+        "{:<34} {:<16} {:<6} {:<16} {:>13} {:>13} {:>9} {:>7} {:>6} {:>8}",
+        "case",
+        "dimension",
+        "lat",
+        "quantity",
+        "expected",
+        "measured",
+        "rel_err",
+        "tol",
+        "ok",
+        "automata"
+    );
+    for r in &results {
+        println!(
+            "{:<34} {:<16} {:<6} {:<16} {:>13.5e} {:>13.5e} {:>9.2e} {:>7} {:>6} {:>8}",
+            r.name,
+            r.dimension,
+            r.lattice,
+            r.quantity,
+            r.expected,
+            r.measured,
+            r.rel_error,
+            r.tolerance.map_or("-".to_string(), |t| format!("{t:.0e}")),
+            if r.passed { "yes" } else { "NO" },
+            r.automata
+        );
+    }
+    if let Some(path) = json {
+        let doc = serde_json::json!({ "cases": results });
+        crate::atomic::write(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+    }
+    let failed: Vec<_> = results
+        .iter()
+        .filter(|r| !r.passed)
+        .map(|r| format!("{} {}", r.name, r.quantity))
+        .collect();
+    println!(
+        "{} passed, {} failed",
+        results.len() - failed.len(),
+        failed.len()
+    );
+    if !failed.is_empty() {
+        anyhow::bail!("verification failed: {}", failed.join(", "));
+    }
+    Ok(())
+}
