@@ -11,6 +11,9 @@ use mca_core::math::{Dim, Real, VectorSpace, D2, D3};
 use mca_core::packing::Packing;
 use mca_core::solver::{ForceBc, MeanStressScheme, Profile, SolverConfig, VelocityBc};
 use mca_lattice::{Fcc, Hcp, Hexagonal, Sc, Shape, SpecimenBuilder, Square};
+use mca_models::plastic::{
+    AnyHardening, HardeningSlope, LinearHardening, PerfectlyPlastic, PowerLaw, Tabulated,
+};
 
 /// What a dimension contributes to building a scene.
 pub trait SceneDim: Dim {
@@ -115,6 +118,9 @@ pub struct Built<D: Dim> {
     pub packing: Packing<D>,
     /// Materials in table order.
     pub materials: Vec<IsotropicElastic>,
+    /// Hardening of each material; `None` for elastic ones. When any material is
+    /// plastic the scene runs the elastic-plastic model.
+    pub hardening: Vec<Option<AnyHardening>>,
     /// Solver settings (time step resolved).
     pub config: SolverConfig,
     /// Steps to run.
@@ -256,6 +262,64 @@ fn material(m: &MaterialConfig, k: usize) -> Result<IsotropicElastic> {
     e.with_context(|| what)
 }
 
+fn hardening(m: &MaterialConfig, e: &IsotropicElastic, k: usize) -> Result<Option<AnyHardening>> {
+    let what = format!("material[{k}] (\"{}\")", m.name);
+    let Some(sy) = m.yield_stress else {
+        if m.hardening.is_some() && !matches!(m.hardening, Some(HardeningConfig::Swift { .. })) {
+            bail!("{what}: hardening needs yield_stress");
+        }
+        return match &m.hardening {
+            Some(HardeningConfig::Swift { k, eps0, n }) => Ok(Some(
+                PowerLaw::swift(*k, *eps0, *n)
+                    .with_context(|| what.clone())?
+                    .into(),
+            )),
+            _ => Ok(None),
+        };
+    };
+    let h: AnyHardening = match &m.hardening {
+        None | Some(HardeningConfig::Perfect) => PerfectlyPlastic::new(sy)
+            .with_context(|| what.clone())?
+            .into(),
+        Some(HardeningConfig::Linear { slope, slope_kind }) => {
+            let s = match slope_kind.as_str() {
+                "plastic" => HardeningSlope::Plastic(*slope),
+                "tangent" => HardeningSlope::Tangent(*slope),
+                "seed-eh" => HardeningSlope::SeedEh(*slope),
+                other => bail!(
+                    "{what}.hardening.slope_kind = \"{other}\"; use plastic, tangent or seed-eh"
+                ),
+            };
+            LinearHardening::new(sy, s, e)
+                .with_context(|| what.clone())?
+                .into()
+        }
+        Some(HardeningConfig::Ludwik { k, n }) => PowerLaw::ludwik(sy, *k, *n)
+            .with_context(|| what.clone())?
+            .into(),
+        Some(HardeningConfig::Swift { .. }) => {
+            bail!("{what}: a Swift curve sets its own yield stress; remove yield_stress")
+        }
+        Some(HardeningConfig::Table { points, file }) => {
+            let t = match (points.is_empty(), file) {
+                (false, None) => Tabulated::new(points.iter().map(|p| (p[0], p[1])).collect()),
+                (true, Some(f)) => {
+                    let text = std::fs::read_to_string(f)
+                        .with_context(|| format!("{what}: cannot read {f}"))?;
+                    Tabulated::from_csv(&text)
+                }
+                _ => bail!("{what}.hardening: give either points or file"),
+            }
+            .with_context(|| what.clone())?;
+            if (t.points().next().map_or(0.0, |p| p.1) - sy).abs() > 1e-9 * sy {
+                bail!("{what}: the table must start at yield_stress = {sy} Pa");
+            }
+            t.into()
+        }
+    };
+    Ok(Some(h))
+}
+
 /// Resolves a scene for dimension `D`.
 pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
     if scene.materials.is_empty() {
@@ -266,6 +330,13 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         .iter()
         .enumerate()
         .map(|(k, m)| material(m, k))
+        .collect::<Result<Vec<_>>>()?;
+    let hardening = scene
+        .materials
+        .iter()
+        .zip(&materials)
+        .enumerate()
+        .map(|(k, (m, e))| hardening(m, e, k))
         .collect::<Result<Vec<_>>>()?;
     let mode = D::mode(&scene.scene)?;
     let lattice = D::lattice(&scene.lattice).context("in [lattice]")?;
@@ -524,6 +595,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
     Ok(Built {
         packing,
         materials,
+        hardening,
         config,
         steps,
         groups,

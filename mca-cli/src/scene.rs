@@ -75,6 +75,55 @@ pub struct MaterialConfig {
     pub shear: Option<f64>,
     /// Density, kg/m^3.
     pub density: f64,
+    /// Initial yield stress, Pa: makes the material elastic-plastic (von Mises with the
+    /// Wilkins radial return).
+    #[serde(default)]
+    pub yield_stress: Option<f64>,
+    /// Hardening curve (default: perfectly plastic).
+    #[serde(default)]
+    pub hardening: Option<HardeningConfig>,
+}
+
+/// A hardening curve, tagged by `kind`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum HardeningConfig {
+    /// No hardening.
+    Perfect,
+    /// Linear: the slope in Pa and what it means (`plastic`: H = d sigma_y / d eps_p;
+    /// `tangent`: E_t of the uniaxial curve; `seed-eh`: slope of the equivalent stress
+    /// against total equivalent strain, as in the seed's code).
+    Linear {
+        /// Slope, Pa.
+        slope: f64,
+        /// `plastic`, `tangent` or `seed-eh`.
+        slope_kind: String,
+    },
+    /// Ludwik `sigma_y = sigma_y0 + k eps_p^n`.
+    Ludwik {
+        /// `k`, Pa.
+        k: f64,
+        /// Exponent.
+        n: f64,
+    },
+    /// Swift `sigma_y = k (eps0 + eps_p)^n` (the yield stress is then `k eps0^n`).
+    Swift {
+        /// `k`, Pa.
+        k: f64,
+        /// `eps0`.
+        eps0: f64,
+        /// Exponent.
+        n: f64,
+    },
+    /// Piecewise-linear `[eps_p, sigma_y]` points, inline or from a CSV file.
+    Table {
+        /// Inline points.
+        #[serde(default)]
+        points: Vec<[f64; 2]>,
+        /// CSV file (two columns, optional header), relative to the working folder.
+        #[serde(default)]
+        file: Option<String>,
+    },
 }
 
 /// `[lattice]`.

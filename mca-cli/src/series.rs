@@ -20,11 +20,6 @@ impl Series {
     pub fn column(&self, name: &str) -> Option<usize> {
         self.columns.iter().position(|c| c == name)
     }
-    /// All values of a column.
-    pub fn values(&self, name: &str) -> Option<Vec<Real>> {
-        let k = self.column(name)?;
-        Some(self.rows.iter().map(|r| r[k]).collect())
-    }
 }
 
 /// Names of the series columns of a built scene.

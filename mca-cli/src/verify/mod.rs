@@ -6,6 +6,7 @@
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
 mod elastic;
+mod plastic;
 
 use anyhow::Result;
 use serde::Serialize;
@@ -81,6 +82,12 @@ impl CaseResult {
 pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
     let mut out = Vec::new();
     for case in elastic::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in plastic::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
