@@ -135,6 +135,14 @@ pub struct Built<D: Dim> {
     pub measures: Vec<Measure>,
     /// The stable estimate the time step was checked against, s.
     pub stable_dt: Real,
+    /// `[scene] name`.
+    pub name: String,
+    /// Material names in table order.
+    pub material_names: Vec<String>,
+    /// `[output]`.
+    pub output: OutputConfig,
+    /// Hash of the scene without `[run]` and `[output]` (checkpoints carry it).
+    pub fingerprint: String,
 }
 
 fn vector<D: Dim>(v: &[f64], what: &str) -> Result<D::Vector> {
@@ -366,6 +374,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
             id as u16,
         ));
     }
+    check_size::<D>(&spec, lattice.as_ref(), scene.lattice.thickness)?;
     let packing = SpecimenBuilder::new(lattice.as_ref(), spec)
         .orientation(orientation)
         .regions(regions)
@@ -603,7 +612,49 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         force_bcs,
         measures,
         stable_dt,
+        name: scene.scene.name.clone(),
+        material_names: scene.materials.iter().map(|m| m.name.clone()).collect(),
+        output: scene.output.clone(),
+        fingerprint: crate::checkpoint::fingerprint(scene),
     })
+}
+
+/// Bytes of solver and packing memory per automaton, with margin, for the guard
+/// against specimens that cannot fit (3D: about 6 pairs per automaton).
+const BYTES_PER_AUTOMATON: [f64; 2] = [1500.0, 3000.0];
+
+/// Available memory, bytes (`MemAvailable` of `/proc/meminfo`).
+fn available_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// Refuses a specimen whose automata would not fit into memory, before generating it.
+fn check_size<D: Dim>(spec: &Shape<D>, lattice: &dyn Lattice<D>, thickness: Real) -> Result<()> {
+    let Some((lo, hi)) = spec.bounds() else {
+        return Ok(());
+    };
+    let box_measure: Real = (0..D::N)
+        .map(|k| (hi.get(k) - lo.get(k)).max(0.0))
+        .product();
+    let measure = spec.volume().unwrap_or(box_measure).min(box_measure);
+    let per_site = lattice.cell_volume() / if D::N == 2 { thickness } else { 1.0 };
+    let estimate = measure / per_site;
+    let bytes = estimate * BYTES_PER_AUTOMATON[D::N - 2];
+    let limit = available_memory().unwrap_or(64e9);
+    if !(bytes <= limit) {
+        bail!(
+            "specimen.shape with lattice.spacing = {:e} m would hold about {estimate:.2e} automata, \
+             needing about {:.1} GiB; {:.1} GiB are available: use a larger spacing or a smaller \
+             specimen",
+            lattice.spacing(),
+            bytes / 2f64.powi(30),
+            limit / 2f64.powi(30)
+        );
+    }
+    Ok(())
 }
 
 fn centroid<D: Dim>(p: &Packing<D>, members: &[u32]) -> D::Vector {

@@ -2,10 +2,16 @@
 
 mod atomic;
 mod build;
+mod checkpoint;
+mod estimate;
+mod output;
 mod registry;
 mod runner;
 mod scene;
+mod scene_file;
 mod series;
+mod state_codec;
+mod suggest;
 mod verify;
 
 use anyhow::{Context, Result};
@@ -52,6 +58,9 @@ enum Command {
         /// Only cases whose name contains this.
         #[arg(long)]
         filter: Option<String>,
+        /// Write each case's scene file into this folder instead of running.
+        #[arg(long)]
+        dump_scenes: Option<PathBuf>,
     },
 }
 
@@ -90,6 +99,7 @@ fn dispatch(cmd: Command) -> Result<()> {
                 out: Some(out.clone()),
                 quiet,
                 log_every,
+                ..Default::default()
             };
             let (info, report) = registry::run(&sc, &opts)?;
             let summary = serde_json::json!({
@@ -133,6 +143,10 @@ fn dispatch(cmd: Command) -> Result<()> {
             quick,
             json,
             filter,
-        } => verify::main(quick, json.as_deref(), filter.as_deref()),
+            dump_scenes,
+        } => match dump_scenes {
+            Some(dir) => verify::dump_scenes(quick, &dir),
+            None => verify::main(quick, json.as_deref(), filter.as_deref()),
+        },
     }
 }

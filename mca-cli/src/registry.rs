@@ -2,11 +2,15 @@
 //! response function × switching criterion. One dynamic choice per run, none per pair.
 
 use crate::build::{build, Built, SceneDim};
+use crate::estimate::{self, Estimate};
 use crate::runner::{self, RunOptions, RunReport};
 use crate::scene::Scene;
+use crate::state_codec::StateCodec;
 use anyhow::{bail, Result};
-use mca_core::math::{D2, D3};
-use mca_core::switching::Never;
+use mca_core::math::{Dim, D2, D3};
+use mca_core::response::ResponseFunction;
+use mca_core::solver::Solver;
+use mca_core::switching::{Never, SwitchingCriterion};
 use mca_models::plastic::{PerfectlyPlastic, PlasticMaterial, VonMisesWilkins};
 use mca_models::LinearElastic;
 
@@ -17,6 +21,8 @@ pub struct SceneInfo {
     pub dimension: String,
     /// Lattice name.
     pub lattice: String,
+    /// `elastic` or `elastic-plastic`.
+    pub model: String,
     /// Number of automata.
     pub automata: usize,
     /// Number of pairs.
@@ -27,24 +33,32 @@ pub struct SceneInfo {
     pub stable_time_step: f64,
     /// Steps.
     pub steps: u64,
+    /// Simulated time, s.
+    pub duration: f64,
     /// Groups and their sizes.
     pub groups: Vec<(String, usize)>,
+    /// Memory and run time (`mca check` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimate: Option<Estimate>,
 }
 
-fn info<D: mca_core::math::Dim>(b: &Built<D>) -> SceneInfo {
+fn info<D: Dim>(b: &Built<D>, model: &str) -> SceneInfo {
     SceneInfo {
         dimension: b.config.mode.name().into(),
         lattice: b.packing.lattice.clone(),
+        model: model.into(),
         automata: b.packing.len(),
         pairs: b.packing.pairs.len(),
         time_step: b.config.dt,
         stable_time_step: b.stable_dt,
         steps: b.steps,
+        duration: b.steps as f64 * b.config.dt,
         groups: b
             .groups
             .iter()
             .map(|g| (g.name.clone(), g.members.len()))
             .collect(),
+        estimate: None,
     }
 }
 
@@ -66,42 +80,68 @@ pub fn plastic_model(b: &Built<impl mca_core::math::Dim>) -> Result<VonMisesWilk
     Ok(VonMisesWilkins::new(mats)?)
 }
 
-fn run_dim<D: SceneDim>(
-    scene: &Scene,
-    opts: &RunOptions,
-    dry: bool,
-) -> Result<(SceneInfo, Option<RunReport>)> {
+/// What to do with a scene's solver.
+enum Job<'a> {
+    Run(&'a RunOptions),
+    Check,
+}
+
+/// What a job produced.
+enum Outcome {
+    Ran(Box<RunReport>),
+    Checked(Estimate),
+}
+
+fn job<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+    b: &Built<D>,
+    s: &mut Solver<D, R, S>,
+    job: &Job,
+) -> Result<Outcome>
+where
+    R::State: StateCodec,
+{
+    Ok(match job {
+        Job::Run(opts) => Outcome::Ran(Box::new(runner::run(b, s, b.output.every, opts)?)),
+        Job::Check => Outcome::Checked(estimate::measure(b, s, estimate::BURST)?),
+    })
+}
+
+fn run_dim<D: SceneDim>(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome)> {
     let b = build::<D>(scene)?;
-    let every = scene.output.every;
-    let report = if b.hardening.iter().any(Option::is_some) {
+    if b.hardening.iter().any(Option::is_some) {
         let mut s = runner::solver(&b, plastic_model(&b)?, Never)?;
-        (!dry)
-            .then(|| runner::run(&b, &mut s, every, opts))
-            .transpose()?
+        let out = job(&b, &mut s, what)?;
+        Ok((info(&b, "elastic-plastic"), out))
     } else {
         let mut s = runner::solver(&b, LinearElastic::new(b.materials.clone())?, Never)?;
-        (!dry)
-            .then(|| runner::run(&b, &mut s, every, opts))
-            .transpose()?
-    };
-    Ok((info(&b), report))
+        let out = job(&b, &mut s, what)?;
+        Ok((info(&b, "elastic"), out))
+    }
+}
+
+fn dispatch(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome)> {
+    match scene.scene.dimension {
+        2 => run_dim::<D2>(scene, what),
+        3 => run_dim::<D3>(scene, what),
+        d => bail!("scene.dimension = {d}; it must be 2 or 3"),
+    }
 }
 
 /// Runs a scene.
 pub fn run(scene: &Scene, opts: &RunOptions) -> Result<(SceneInfo, RunReport)> {
-    match scene.scene.dimension {
-        2 => run_dim::<D2>(scene, opts, false),
-        3 => run_dim::<D3>(scene, opts, false),
-        d => bail!("scene.dimension = {d}; it must be 2 or 3"),
+    match dispatch(scene, &Job::Run(opts))? {
+        (i, Outcome::Ran(r)) => Ok((i, *r)),
+        (_, Outcome::Checked(_)) => unreachable!("a run job runs"),
     }
-    .map(|(i, r)| (i, r.expect("a run that is not dry reports")))
 }
 
-/// Builds a scene and sets up its solver without running it.
+/// Builds a scene, sets up its solver, and times a short burst of steps.
 pub fn check(scene: &Scene) -> Result<SceneInfo> {
-    match scene.scene.dimension {
-        2 => run_dim::<D2>(scene, &RunOptions::default(), true).map(|r| r.0),
-        3 => run_dim::<D3>(scene, &RunOptions::default(), true).map(|r| r.0),
-        d => bail!("scene.dimension = {d}; it must be 2 or 3"),
+    match dispatch(scene, &Job::Check)? {
+        (mut i, Outcome::Checked(e)) => {
+            i.estimate = Some(e);
+            Ok(i)
+        }
+        (_, Outcome::Ran(_)) => unreachable!("a check job checks"),
     }
 }

@@ -1,36 +1,48 @@
-//! The run loop: step the solver, record the series, report progress, write outputs.
+//! The run loop: step the solver, record the series, report progress, write frames,
+//! checkpoints and plots; continue from a checkpoint.
 
 use crate::build::Built;
+use crate::checkpoint;
+use crate::output::{loading_curve, FrameOutput};
 use crate::series::{self, Series};
-use anyhow::{Context, Result};
+use crate::state_codec::StateCodec;
+use anyhow::{anyhow, bail, Context, Result};
 use mca_core::math::{Dim, Real};
 use mca_core::response::ResponseFunction;
 use mca_core::solver::{Solver, Timers};
 use mca_core::switching::SwitchingCriterion;
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// How a run reports and where it writes.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
-    /// Output folder (none: keep everything in memory).
+    /// Output folder (none: keep everything in memory, write no file).
     pub out: Option<PathBuf>,
     /// No progress bar and no log lines.
     pub quiet: bool,
     /// Log line interval in steps when there is no terminal (default: about 20 lines).
     pub log_every: Option<u64>,
+    /// Write a checkpoint every this many steps and at the last step (0: none).
+    pub checkpoint_every: u64,
+    /// Continue from this checkpoint (a file, or a folder: its latest checkpoint).
+    pub restart: Option<PathBuf>,
+    /// End at this step instead of the scene's last.
+    pub stop_at: Option<u64>,
 }
 
 /// What a finished run reports.
 #[derive(Clone, Debug)]
 pub struct RunReport {
-    /// The recorded series.
+    /// The recorded series (on a restart, with the rows of the run it continues).
     pub series: Series,
     /// Wall time of the step loop, s.
     pub wall_s: f64,
-    /// Steps taken.
+    /// Steps taken by this run.
     pub steps: u64,
+    /// Step the run started from (0, or the checkpoint's step).
+    pub first_step: u64,
     /// Automata.
     pub automata: usize,
     /// Pairs.
@@ -39,6 +51,16 @@ pub struct RunReport {
     pub dt: Real,
     /// Phase timers.
     pub timers: Timers,
+    /// Wall time spent writing frames and checkpoints, s.
+    pub output_s: f64,
+    /// Frames written.
+    pub frames: usize,
+    /// Checkpoints written.
+    pub checkpoints: Vec<PathBuf>,
+    /// The checkpoint this run continued from.
+    pub restarted_from: Option<PathBuf>,
+    /// Plots written (stems; `.png` and `.svg` each).
+    pub plots: Vec<PathBuf>,
 }
 
 impl RunReport {
@@ -64,56 +86,191 @@ pub fn solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
     Ok(s)
 }
 
-/// Runs a built scene to the end, recording a series row every `every` steps.
+/// Writes the solver's state as a checkpoint.
+pub fn write_checkpoint<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+    built: &Built<D>,
+    solver: &Solver<D, R, S>,
+    path: &Path,
+) -> Result<()>
+where
+    R::State: StateCodec,
+{
+    let snap = solver.export_snapshot(|s, out| s.encode(out));
+    let header = checkpoint::Header {
+        format_version: checkpoint::FORMAT_VERSION,
+        snapshot_version: snap.version,
+        mca_version: env!("CARGO_PKG_VERSION").into(),
+        scene_name: built.name.clone(),
+        scene_fingerprint: built.fingerprint.clone(),
+        model: <R::State as StateCodec>::MODEL.into(),
+        dimension: D::N,
+        automata: solver.automata.len(),
+        owned: solver.automata.owned,
+        pairs: solver.pairs.len(),
+        step: solver.step,
+        time: solver.time,
+        time_step: solver.config.dt,
+        columns: Vec::new(),
+    };
+    checkpoint::write(path, header, &snap)
+}
+
+/// Replaces the solver's state with a checkpoint's after checking it belongs to the
+/// scene; returns the file read.
+pub fn restore<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+    built: &Built<D>,
+    solver: &mut Solver<D, R, S>,
+    path: &Path,
+    quiet: bool,
+) -> Result<PathBuf>
+where
+    R::State: StateCodec,
+{
+    let path = checkpoint::resolve(path)?;
+    let ck = checkpoint::read(&path)?;
+    let expect = checkpoint::Expect {
+        fingerprint: built.fingerprint.clone(),
+        model: <R::State as StateCodec>::MODEL,
+        dimension: D::N,
+        automata: solver.automata.len(),
+        pairs: solver.pairs.len(),
+        time_step: solver.config.dt,
+    };
+    let warnings = ck
+        .validate(&expect)
+        .with_context(|| format!("cannot restart from {}", path.display()))?;
+    solver
+        .import_snapshot(&ck.snapshot, <R::State as StateCodec>::decode)
+        .map_err(|e| anyhow!("cannot restart from {}: {e}", path.display()))?;
+    if !quiet {
+        for w in warnings {
+            eprintln!("warning: {}: {w}", path.display());
+        }
+    }
+    Ok(path)
+}
+
+/// The rows of an earlier `series.csv` before step `first`, when it has `columns`.
+fn earlier_rows(path: &Path, columns: &[String], first: u64) -> Vec<Vec<Real>> {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return Vec::new();
+    };
+    let mut lines = text.lines();
+    if lines.next() != Some(columns.join(",").as_str()) {
+        return Vec::new();
+    }
+    lines
+        .map_while(|l| {
+            let row: Option<Vec<Real>> = l.split(',').map(|v| v.parse().ok()).collect();
+            row.filter(|r| r.len() == columns.len())
+        })
+        .take_while(|r| (r[0] as u64) < first)
+        .collect()
+}
+
+fn csv_line(row: &[Real]) -> String {
+    let mut line: String = row
+        .iter()
+        .map(|v| format!("{v:.10e}"))
+        .collect::<Vec<_>>()
+        .join(",");
+    line.push('\n');
+    line
+}
+
+/// Runs a built scene to its end (or `opts.stop_at`), recording a series row every
+/// `every` steps.
 pub fn run<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
     built: &Built<D>,
     solver: &mut Solver<D, R, S>,
     every: u64,
     opts: &RunOptions,
-) -> Result<RunReport> {
+) -> Result<RunReport>
+where
+    R::State: StateCodec,
+{
+    let restarted_from = match &opts.restart {
+        Some(p) => Some(restore(built, solver, p, opts.quiet)?),
+        None => None,
+    };
+    let first = solver.step;
+    let total = opts.stop_at.unwrap_or(built.steps);
+    if first > total {
+        bail!(
+            "the run starts at step {first} (its checkpoint), past its last step {total}; \
+             give a larger --steps or a longer [run]"
+        );
+    }
     let columns = series::columns(built);
+    let mut rows = Vec::new();
     let mut csv = match &opts.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
             let path = dir.join("series.csv");
-            let f = std::fs::File::create(&path)
-                .with_context(|| format!("cannot create {}", path.display()))?;
-            let mut w = std::io::BufWriter::new(f);
-            writeln!(w, "{}", columns.join(","))?;
-            Some(w)
+            if restarted_from.is_some() {
+                rows = earlier_rows(&path, &columns, first);
+            }
+            let mut text = columns.join(",");
+            text.push('\n');
+            for r in &rows {
+                text.push_str(&csv_line(r));
+            }
+            crate::atomic::write(&path, text.as_bytes())?;
+            let f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(&path)
+                .with_context(|| format!("cannot open {}", path.display()))?;
+            Some(f)
         }
         None => None,
     };
-    let mut rows = Vec::new();
     let mut row = Vec::new();
     let mut record = |s: &Solver<D, R, S>, rows: &mut Vec<Vec<Real>>| -> Result<()> {
         series::row(built, s, &mut row);
-        if let Some(w) = csv.as_mut() {
-            let line: Vec<String> = row.iter().map(|v| format!("{v:.10e}")).collect();
-            writeln!(w, "{}", line.join(","))?;
-            w.flush()?;
+        if let Some(f) = csv.as_mut() {
+            // One write per row: an interrupted run keeps whole rows.
+            f.write_all(csv_line(&row).as_bytes())?;
         }
         rows.push(row.clone());
         Ok(())
     };
+    let mut frames = match &opts.out {
+        Some(dir) => Some(FrameOutput::new(
+            dir,
+            &built.output,
+            built.packing.spacing,
+            &built.material_names,
+            restarted_from.as_ref().map(|_| first),
+        )?),
+        None => None,
+    };
+    let checkpoint_dir = opts.out.as_ref().map(|d| d.join("checkpoints"));
+    let mut checkpoints = Vec::new();
+    let mut output_s = 0.0;
     record(solver, &mut rows)?;
-    let total = built.steps;
+    if restarted_from.is_none() {
+        if let Some(f) = frames.as_mut() {
+            let t = Instant::now();
+            f.write(solver, first == total)?;
+            output_s += t.elapsed().as_secs_f64();
+        }
+    }
+    let n_auto = solver.automata.owned;
     let terminal = std::io::stderr().is_terminal() && !opts.quiet;
     let bar = if terminal {
         let b = indicatif::ProgressBar::new(total);
         b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:30} {pos}/{len} steps  t = {msg}  eta {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} steps  {msg}  eta {eta}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
+        b.set_position(first);
+        b.reset_eta();
         Some(b)
     } else {
         None
     };
-    let log_every = opts.log_every.unwrap_or((total / 20).max(1));
-    let n_auto = solver.automata.owned;
+    let log_every = opts.log_every.unwrap_or(((total - first) / 20).max(1));
     if !opts.quiet && !terminal {
         println!(
             "{:>10} {:>12} {:>14} {:>14} {:>12}",
@@ -122,29 +279,54 @@ pub fn run<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
     }
     let start = Instant::now();
     let every = every.max(1);
-    for k in 1..=total {
+    let rate =
+        |k: u64| n_auto as f64 * (k - first) as f64 / start.elapsed().as_secs_f64().max(1e-12);
+    for k in first + 1..=total {
+        let last = k == total;
         if let Err(e) = solver.advance() {
-            // Keep what was written, then report.
+            // Keep what was written, and a frame of the state that failed.
             record(solver, &mut rows).ok();
+            if let Some(f) = frames.as_mut() {
+                f.write(solver, true).ok();
+            }
             return Err(e).with_context(|| "the run stopped; the series up to this step was kept");
         }
-        if k % every == 0 || k == total {
+        if k % every == 0 || last {
             record(solver, &mut rows)?;
         }
-        if let Some(b) = &bar {
-            if k % 64 == 0 || k == total {
-                b.set_position(k);
-                b.set_message(format!("{:.3e} s", solver.time));
+        if let Some(f) = frames.as_mut() {
+            if f.due(k, last) {
+                let t = Instant::now();
+                f.write(solver, last)?;
+                output_s += t.elapsed().as_secs_f64();
             }
-        } else if !opts.quiet && (k % log_every == 0 || k == total) {
-            let rate = n_auto as f64 * k as f64 / start.elapsed().as_secs_f64().max(1e-12);
+        }
+        if let Some(dir) = &checkpoint_dir {
+            if opts.checkpoint_every > 0 && (k % opts.checkpoint_every == 0 || last) {
+                let t = Instant::now();
+                let path = checkpoint::path_for(dir, k);
+                write_checkpoint(built, solver, &path)?;
+                checkpoints.push(path);
+                output_s += t.elapsed().as_secs_f64();
+            }
+        }
+        if let Some(b) = &bar {
+            if k % 64 == 0 || last {
+                b.set_position(k);
+                b.set_message(format!(
+                    "t = {:.3e} s  {:.2e} aut-steps/s",
+                    solver.time,
+                    rate(k)
+                ));
+            }
+        } else if !opts.quiet && (k % log_every == 0 || last) {
             println!(
                 "{:>10} {:>12.5e} {:>14.6e} {:>14.6e} {:>12.3e}",
                 k,
                 solver.time,
                 solver.kinetic_energy(),
                 solver.energy_balance(),
-                rate
+                rate(k)
             );
         }
     }
@@ -153,13 +335,29 @@ pub fn run<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
     }
     solver.check_finite()?;
     let wall_s = start.elapsed().as_secs_f64();
+    let series = Series { columns, rows };
+    let mut plots = Vec::new();
+    if let (Some(dir), true) = (&opts.out, built.output.plots) {
+        let title = if built.name.is_empty() {
+            "mca run".to_string()
+        } else {
+            built.name.clone()
+        };
+        plots = loading_curve::write(&dir.join("plots"), built, &series, &title)?;
+    }
     Ok(RunReport {
-        series: Series { columns, rows },
+        series,
         wall_s,
-        steps: total,
+        steps: total - first,
+        first_step: first,
         automata: n_auto,
         pairs: solver.pairs.len(),
         dt: solver.config.dt,
         timers: solver.timers,
+        output_s,
+        frames: frames.map_or(0, |f| f.written),
+        checkpoints,
+        restarted_from,
+        plots,
     })
 }

@@ -298,7 +298,7 @@ pub struct RunConfig {
     /// Safety factor of `"auto"`: `dt = safety r0_min / c_P,max` (default 0.3, at most 0.5).
     #[serde(default = "safety")]
     pub safety: f64,
-    /// Pivot scheme (default converged, tol 1e-6).
+    /// Pivot scheme (default converged, tol 1e-4).
     #[serde(default)]
     pub mean_stress: Option<mca_core::solver::MeanStressScheme>,
     /// Damping.
@@ -320,15 +320,38 @@ pub struct OutputConfig {
     /// Write a CSV row every this many steps (0: only the first and last).
     #[serde(default = "every")]
     pub every: u64,
+    /// Write a VTU frame (ParaView, listed in `frames.pvd`) every this many steps and
+    /// at the last step (0: no frames).
+    #[serde(default)]
+    pub vtk_every: u64,
+    /// With VTU frames, also write the linked pairs as line cells (`pairs.pvd`).
+    #[serde(default)]
+    pub vtk_pairs: bool,
+    /// Append an extended-XYZ frame (OVITO) to `automata.xyz` every this many steps
+    /// and at the last step (0: none).
+    #[serde(default)]
+    pub xyz_every: u64,
+    /// Write PNG and SVG plots of the loading curve (or the energies) at the end.
+    #[serde(default = "yes")]
+    pub plots: bool,
 }
 
 fn every() -> u64 {
     100
 }
+fn yes() -> bool {
+    true
+}
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        OutputConfig { every: every() }
+        OutputConfig {
+            every: every(),
+            vtk_every: 0,
+            vtk_pairs: false,
+            xyz_every: 0,
+            plots: true,
+        }
     }
 }
 

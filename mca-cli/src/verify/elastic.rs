@@ -461,6 +461,7 @@ fn run_case<D: SceneDim>(scene: &Scene) -> Result<(Built<D>, RunReport)> {
         out: None,
         quiet: true,
         log_every: None,
+        ..Default::default()
     };
     let report = runner::run(&b, &mut s, scene.output.every, &opts)?;
     Ok((b, report))

@@ -78,6 +78,18 @@ impl CaseResult {
     }
 }
 
+/// Writes the scene file of every case into `dir` (to rerun one with `mca run`).
+pub fn dump_scenes(quick: bool, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)?;
+    for c in elastic::cases(quick) {
+        std::fs::write(dir.join(format!("{}.toml", c.name)), c.scene())?;
+    }
+    for c in plastic::cases(quick) {
+        std::fs::write(dir.join(format!("{}.toml", c.name)), c.scene())?;
+    }
+    Ok(())
+}
+
 /// All cases, quick or full size.
 pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
     let mut out = Vec::new();

@@ -70,7 +70,8 @@ fn fit(points: &[(f64, f64)]) -> (f64, f64) {
 }
 
 impl Case {
-    fn scene(&self) -> String {
+    /// The scene text of the case.
+    pub fn scene(&self) -> String {
         let dim = self.dim as usize;
         let ext: Vec<f64> = (0..dim).map(|k| self.size[k] as f64 * D).collect();
         let h = ext[1];
@@ -302,6 +303,7 @@ fn run_case<Dm: SceneDim>(scene: &Scene) -> Result<(Built<Dm>, RunReport)> {
         out: None,
         quiet: true,
         log_every: None,
+        ..Default::default()
     };
     let report = runner::run(&b, &mut s, scene.output.every, &opts)?;
     Ok((b, report))

@@ -10,6 +10,7 @@
 //! boundary conditions, half kick.
 
 mod boundary;
+mod checkpoint;
 mod config;
 mod gather;
 mod integrate;
@@ -21,6 +22,7 @@ mod timers;
 mod update;
 
 pub use boundary::{ForceBc, Profile, VelocityBc};
+pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
 pub use config::{Damping, MeanStressScheme, SolverConfig};
 pub use state::{pair_state, Automata, Incidence, Pairs};
 pub use timers::Timers;

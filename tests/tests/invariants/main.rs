@@ -4,3 +4,11 @@
 //!   volume, rigid-motion invariance).
 
 mod lattice;
+
+// Solver invariants of formulation 11 (property tests over random lattices, sizes,
+// orientations, materials and initial states, in 3D, plane strain and plane stress):
+mod support;
+
+mod energy;
+mod momentum;
+mod third_law;

@@ -1,0 +1,104 @@
+//! One output frame: the per-automaton (and per-linked-pair) fields of the solver at a
+//! step, copied out in 3D form (2D vectors get `z = 0`, 2D tensors `xz = yz = 0`).
+//!
+//! A frame is captured between steps; its buffers are allocated here, at frame time,
+//! never inside the step loop.
+
+use mca_core::math::{Dim, Real, SymTensor, VectorSpace};
+use mca_core::response::ResponseFunction;
+use mca_core::solver::{pair_state, Solver};
+use mca_core::switching::SwitchingCriterion;
+
+/// The fields of one frame.
+#[derive(Clone, Debug, Default)]
+pub struct Frame {
+    /// Step number.
+    pub step: u64,
+    /// Simulated time, s.
+    pub time: Real,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// Automaton radius for glyphs (half the automaton size), m.
+    pub radius: Real,
+    /// Positions, m.
+    pub pos: Vec<[Real; 3]>,
+    /// Displacements from the reference positions, m.
+    pub displacement: Vec<[Real; 3]>,
+    /// Velocities, m/s.
+    pub velocity: Vec<[Real; 3]>,
+    /// Average stress `[xx, yy, zz, xy, yz, xz]`, Pa.
+    pub stress: Vec<[Real; 6]>,
+    /// Mean stress `tr / 3` (tension positive), Pa.
+    pub mean_stress: Vec<Real>,
+    /// Von Mises equivalent stress, Pa.
+    pub von_mises: Vec<Real>,
+    /// Equivalent plastic strain.
+    pub plastic_strain: Vec<Real>,
+    /// Broken pairs of each automaton.
+    pub damage: Vec<u32>,
+    /// Material ids.
+    pub material: Vec<u16>,
+    /// Linked pairs `[i, j]` (only when pairs were asked for).
+    pub links: Vec<[u32; 2]>,
+    /// Normal specific force of each linked pair (tension positive), Pa.
+    pub link_normal: Vec<Real>,
+    /// Magnitude of the tangential specific force of each linked pair, Pa.
+    pub link_shear: Vec<Real>,
+    /// Relative length change `(r - r0) / r0` of each linked pair.
+    pub link_strain: Vec<Real>,
+}
+
+fn to3<V: VectorSpace>(v: &V) -> [Real; 3] {
+    let mut out = [0.0; 3];
+    for (k, o) in out.iter_mut().enumerate().take(V::len()) {
+        *o = v.get(k);
+    }
+    out
+}
+
+impl Frame {
+    /// Copies the owned automata of `solver` (and its linked pairs when `pairs`).
+    pub fn capture<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+        solver: &Solver<D, R, S>,
+        spacing: Real,
+        pairs: bool,
+    ) -> Self {
+        let a = &solver.automata;
+        let n = a.owned;
+        let mut f = Frame {
+            step: solver.step,
+            time: solver.time,
+            dimension: D::N,
+            radius: 0.5 * spacing,
+            ..Default::default()
+        };
+        f.pos = a.pos[..n].iter().map(to3).collect();
+        f.displacement = (0..n).map(|i| to3(&(a.pos[i] - a.ref_pos[i]))).collect();
+        f.velocity = a.vel[..n].iter().map(to3).collect();
+        f.stress = a.stress[..n].iter().map(|s| s.to_sym3().c).collect();
+        f.mean_stress = a.stress[..n].iter().map(|s| s.mean()).collect();
+        f.von_mises = a.stress[..n].iter().map(|s| s.von_mises()).collect();
+        f.plastic_strain = a.state[..n].iter().map(R::plastic_strain).collect();
+        f.damage = a.broken[..n].to_vec();
+        f.material = a.material[..n].to_vec();
+        if pairs {
+            let p = &solver.pairs;
+            for k in 0..p.len() {
+                let [i, j] = p.ij[k];
+                if p.state[k] != pair_state::LINKED || i as usize >= n || j as usize >= n {
+                    continue;
+                }
+                f.links.push([i, j]);
+                f.link_normal.push(p.sigma[k]);
+                f.link_shear.push(p.tau[k].norm());
+                f.link_strain.push((p.dist[k] - p.dist0[k]) / p.dist0[k]);
+            }
+        }
+        f
+    }
+
+    /// Number of automata.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+}
