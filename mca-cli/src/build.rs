@@ -424,10 +424,11 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         });
     }
     let find = |name: &str, what: &str| -> Result<usize> {
-        groups
-            .iter()
-            .position(|g| g.name == name)
-            .ok_or_else(|| anyhow!("{what} = \"{name}\" is not a defined [[group]]"))
+        groups.iter().position(|g| g.name == name).ok_or_else(|| {
+            let hint = crate::suggest::hint(name, groups.iter().map(|g| g.name.as_str()))
+                .map_or(String::new(), |h| format!("; {h}"));
+            anyhow!("{what} = \"{name}\" is not a defined [[group]]{hint}")
+        })
     };
     let mut velocity_bcs = Vec::new();
     for (k, b) in scene.boundaries.iter().enumerate() {

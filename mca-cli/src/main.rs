@@ -10,11 +10,13 @@ mod runner;
 mod scene;
 mod scene_file;
 mod series;
+mod starter;
 mod state_codec;
 mod suggest;
+mod summary;
 mod verify;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
@@ -41,11 +43,23 @@ enum Command {
         /// Log line interval in steps (when stderr is not a terminal).
         #[arg(long)]
         log_every: Option<u64>,
+        /// Write a checkpoint into <out>/checkpoints every this many steps and at the end.
+        #[arg(long, default_value_t = 0)]
+        checkpoint_every: u64,
+        /// Continue from a checkpoint file (or the latest one in a folder).
+        #[arg(long)]
+        restart: Option<PathBuf>,
+        /// Stop at this step instead of the scene's last (continue later with --restart).
+        #[arg(long)]
+        stop_at: Option<u64>,
     },
-    /// Validate a scene and print its counts and time step without running it.
+    /// Validate a scene and print its counts, memory, time step and run-time estimate.
     Check {
         /// Scene file (TOML).
         scene: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
     },
     /// Run the verification suite against analytic solutions.
     Verify {
@@ -61,13 +75,23 @@ enum Command {
         /// Write each case's scene file into this folder instead of running.
         #[arg(long)]
         dump_scenes: Option<PathBuf>,
+        /// Write a plot per case (measured curve against the analytic line) here.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+    },
+    /// Write a starter scene.
+    New {
+        /// What the scene does.
+        #[arg(value_enum)]
+        kind: starter::Kind,
+        /// Scene file to write (default: <kind>.toml; an existing file is not overwritten).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
-fn read_scene(path: &Path) -> Result<scene::Scene> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read scene file {}", path.display()))?;
-    toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e))
+fn read_scene(path: &Path) -> Result<(scene::Scene, scene_file::SceneSource)> {
+    scene_file::read(path)
 }
 
 fn main() {
@@ -85,8 +109,11 @@ fn dispatch(cmd: Command) -> Result<()> {
             out,
             quiet,
             log_every,
+            checkpoint_every,
+            restart,
+            stop_at,
         } => {
-            let sc = read_scene(&scene)?;
+            let (sc, src) = read_scene(&scene)?;
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(
                     scene
@@ -99,44 +126,25 @@ fn dispatch(cmd: Command) -> Result<()> {
                 out: Some(out.clone()),
                 quiet,
                 log_every,
-                ..Default::default()
+                checkpoint_every,
+                restart,
+                stop_at,
             };
-            let (info, report) = registry::run(&sc, &opts)?;
-            let summary = serde_json::json!({
-                "scene": sc,
-                "info": info,
-                "steps": report.steps,
-                "time_step": report.dt,
-                "wall_s": report.wall_s,
-                "automata": report.automata,
-                "pairs": report.pairs,
-                "automaton_steps_per_s": report.rate(),
-                "final": report.series.columns.iter().cloned().zip(report.series.rows.last().cloned().unwrap_or_default().into_iter().map(serde_json::Value::from)).collect::<serde_json::Map<String, serde_json::Value>>(),
-            });
-            atomic::write(
-                &out.join("summary.json"),
-                serde_json::to_string_pretty(&summary)?.as_bytes(),
-            )?;
+            let (info, report) = registry::run(&sc, &opts).map_err(|e| src.annotate(e))?;
+            summary::write(&out, &sc, &info, &report)?;
             if !quiet {
-                println!(
-                    "Loop time of {:.3} s for {} steps with {} automata: {:.3e} automaton-steps/s",
-                    report.wall_s,
-                    report.steps,
-                    report.automata,
-                    report.rate()
-                );
-                let total = report.timers.total().max(1e-12);
-                for (name, t) in report.timers.rows() {
-                    println!("  {name:<20} {t:>9.3} s {:>6.1} %", 100.0 * t / total);
-                }
-                println!("wrote {}", out.display());
+                summary::print(&out, &report);
             }
             Ok(())
         }
-        Command::Check { scene } => {
-            let sc = read_scene(&scene)?;
-            let info = registry::check(&sc)?;
-            println!("{}", serde_json::to_string_pretty(&info)?);
+        Command::Check { scene, json } => {
+            let (sc, src) = read_scene(&scene)?;
+            let info = registry::check(&sc).map_err(|e| src.annotate(e))?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&info)?);
+            } else {
+                summary::print_check(&scene, &info);
+            }
             Ok(())
         }
         Command::Verify {
@@ -144,9 +152,11 @@ fn dispatch(cmd: Command) -> Result<()> {
             json,
             filter,
             dump_scenes,
+            plots,
         } => match dump_scenes {
             Some(dir) => verify::dump_scenes(quick, &dir),
-            None => verify::main(quick, json.as_deref(), filter.as_deref()),
+            None => verify::main(quick, json.as_deref(), filter.as_deref(), plots.as_deref()),
         },
+        Command::New { kind, out } => starter::write(kind, out.as_deref()),
     }
 }

@@ -36,14 +36,6 @@ pub fn read(path: &Path) -> Result<(Scene, SceneSource)> {
 }
 
 impl SceneSource {
-    /// A source from text (for scenes that are not files).
-    pub fn from_text(name: &str, text: &str) -> Self {
-        SceneSource {
-            path: PathBuf::from(name),
-            text: text.into(),
-        }
-    }
-
     /// Parses the scene, rendering an error with its location.
     pub fn parse(&self) -> Result<Scene> {
         toml::from_str(&self.text).map_err(|e| {
@@ -327,7 +319,10 @@ mod tests {
     #[test]
     fn semantic_errors_are_located() {
         let text = "[scene]\ndimension = 3\n\n[[material]]\nname = \"a\"\nyoung = -1.0\n";
-        let src = SceneSource::from_text("s.toml", text);
+        let src = SceneSource {
+            path: PathBuf::from("s.toml"),
+            text: text.into(),
+        };
         let e = anyhow!("invalid input `young`: E must be > 0").context("material[0] (\"a\")");
         let r = format!("{}", src.annotate(e));
         assert!(r.starts_with("s.toml:6:1: material[0]"), "{r}");

@@ -17,16 +17,20 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-/// The candidate nearest to `word` (ties: the first), compared case-insensitively with
-/// `-` and `_` taken as equal.
+/// The candidate nearest to `word`, compared case-insensitively with `-` and `_` taken
+/// as equal; ties go to the longest common prefix, then to the first.
 pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let norm = |s: &str| s.to_lowercase().replace('-', "_");
     let w = norm(word);
+    let prefix = |c: &str| w.chars().zip(c.chars()).take_while(|(a, b)| a == b).count();
     candidates
         .into_iter()
-        .map(|c| (edit_distance(&w, &norm(c)), c))
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c)
+        .map(|c| {
+            let n = norm(c);
+            (edit_distance(&w, &n), usize::MAX - prefix(&n), c)
+        })
+        .min_by_key(|(d, p, _)| (*d, *p))
+        .map(|(_, _, c)| c)
 }
 
 /// A hint naming the nearest candidate: `did you mean `x`?` when it is close,
@@ -57,6 +61,7 @@ mod tests {
         let keys = ["young", "poisson", "bulk", "shear", "density"];
         assert_eq!(nearest("yung", keys), Some("young"));
         assert_eq!(nearest("densty", keys), Some("density"));
+        assert_eq!(nearest("fc", ["sc", "fcc", "hcp"]), Some("fcc"));
         assert_eq!(hint("poison", keys).unwrap(), "did you mean `poisson`?");
         assert!(hint("zzzzzzzzzz", keys).unwrap().starts_with("the nearest"));
         assert_eq!(

@@ -1,5 +1,5 @@
 //! End-to-end tests of the `mca` program: the quick verification suite, the bundled
-//! examples, and clear errors for bad scenes.
+//! examples, clear errors for bad scenes, restarts, VTU frames and starter scenes.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -56,6 +56,7 @@ fn bundled_examples_run() {
         "compression-3d-fcc",
         "tension-2d-hex",
         "shear-2d-hex",
+        "seed-plastic-3d-fcc",
     ] {
         let dir = std::env::temp_dir().join(format!("mca-ex-{ex}-{}", std::process::id()));
         let out = mca()
@@ -77,34 +78,149 @@ fn bundled_examples_run() {
     }
 }
 
+/// Every scene in `tests/bad-scenes` names what it expects in its first line
+/// (`# expect: ...`); `mca check` must refuse it with that message, the file and a
+/// line number, a non-zero exit code and no panic.
 #[test]
-fn bad_scenes_give_clear_errors() {
-    let cases = [
-        ("[scene]\ndimension = 3\n", "missing field"),
-        ("[scene]\ndimension = 3\nbogus = 1\n", "unknown field"),
-    ];
-    for (text, expect) in cases {
-        let path = std::env::temp_dir().join(format!("mca-bad-{}.toml", std::process::id()));
-        std::fs::write(&path, text).unwrap();
+fn bad_scene_corpus_gives_located_errors() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/bad-scenes");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .unwrap_or_else(|| panic!("{}: no `# expect:` line", path.display()));
         let out = mca().arg("check").arg(&path).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success());
-        assert!(err.contains(expect), "{err}");
+        let name = path.file_name().unwrap().to_string_lossy();
+        assert_eq!(out.status.code(), Some(1), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(
+            err.contains(expect),
+            "{name}: expected `{expect}` in\n{err}"
+        );
+        let located = format!("{name}:");
+        assert!(
+            err.lines().next().is_some_and(|l| l.contains(&located)
+                && l[l.find(&located).unwrap() + located.len()..]
+                    .starts_with(|c: char| c.is_ascii_digit())),
+            "{name}: no file:line in\n{err}"
+        );
+        n += 1;
     }
-    // Physically impossible values.
-    let good = std::fs::read_to_string(root().join("examples/tension-3d-fcc.toml")).unwrap();
-    for (from, to, expect) in [
-        ("young = 70e9", "young = -70e9", "young"),
-        ("poisson = 0.3", "poisson = 0.7", "poisson"),
-        ("density = 2700.0", "density = 0.0", "density"),
-        ("time_step = \"auto\"", "time_step = 1e-6", "stable limit"),
-        ("kind = \"fcc\"", "kind = \"hex\"", "2D lattice"),
-    ] {
-        let path = std::env::temp_dir().join(format!("mca-bad2-{}.toml", std::process::id()));
-        std::fs::write(&path, good.replace(from, to)).unwrap();
-        let out = mca().arg("check").arg(&path).output().unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{to} accepted");
-        assert!(err.contains(expect), "{to}: {err}");
+    assert!(n >= 20, "only {n} bad scenes");
+}
+
+/// A run stopped half-way and restarted from its checkpoint ends bit-identical to the
+/// uninterrupted run.
+#[test]
+fn restart_is_bit_identical() {
+    let scene = root().join("examples/seed-plastic-3d-fcc.toml");
+    let base = std::env::temp_dir().join(format!("mca-restart-{}", std::process::id()));
+    let (full, split) = (base.join("full"), base.join("split"));
+    let run = |out: &PathBuf, extra: &[&str]| {
+        let o = mca()
+            .args(["run", "--quiet", "--out"])
+            .arg(out)
+            .arg(&scene)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&full, &["--stop-at", "1600"]);
+    run(&split, &["--stop-at", "800", "--checkpoint-every", "800"]);
+    let ck = split.join("checkpoints");
+    run(
+        &split,
+        &["--stop-at", "1600", "--restart", ck.to_str().unwrap()],
+    );
+    let a = std::fs::read_to_string(full.join("series.csv")).unwrap();
+    let b = std::fs::read_to_string(split.join("series.csv")).unwrap();
+    assert!(a.lines().count() > 10);
+    assert_eq!(a, b, "the restarted series differs");
+    let frame = "frames/automata_000001600.vtu";
+    assert_eq!(
+        std::fs::read(full.join(frame)).unwrap(),
+        std::fs::read(split.join(frame)).unwrap(),
+        "the restarted final frame differs"
+    );
+}
+
+/// The VTU frames and their PVD collection parse with a VTK reader, with the fields
+/// ParaView users expect.
+#[test]
+fn vtu_frames_parse() {
+    let scene = root().join("examples/tension-2d-hex.toml");
+    let out = std::env::temp_dir().join(format!("mca-vtu-{}", std::process::id()));
+    let o = mca()
+        .args(["run", "--quiet", "--out"])
+        .arg(&out)
+        .arg(&scene)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
+    let files: Vec<&str> = pvd
+        .split("file=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    assert!(files.len() >= 2, "{pvd}");
+    for f in files {
+        let vtk = vtkio::Vtk::import(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e:?}"));
+        let vtkio::model::DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+            panic!("{f}: not an unstructured grid");
+        };
+        let piece = match &pieces[0] {
+            vtkio::model::Piece::Inline(p) => p,
+            _ => panic!("{f}: piece not inline"),
+        };
+        let names: Vec<String> = piece
+            .data
+            .point
+            .iter()
+            .map(|a| match a {
+                vtkio::model::Attribute::DataArray(d) => d.name.clone(),
+                vtkio::model::Attribute::Field { name, .. } => name.clone(),
+            })
+            .collect();
+        for want in [
+            "displacement",
+            "velocity",
+            "stress",
+            "mean_stress",
+            "von_mises",
+            "material",
+        ] {
+            assert!(
+                names.iter().any(|n| n == want),
+                "{f}: no {want} in {names:?}"
+            );
+        }
+        assert!(piece.num_points() > 100);
     }
+}
+
+/// `mca new` writes a starter scene that `mca check` accepts, and does not overwrite.
+#[test]
+fn new_writes_a_valid_scene() {
+    let path = std::env::temp_dir().join(format!("mca-new-{}.toml", std::process::id()));
+    let o = mca()
+        .args(["new", "tension-2d", "--out"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c = mca().arg("check").arg(&path).output().unwrap();
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    let again = mca()
+        .args(["new", "tension-2d", "--out"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(!again.status.success());
 }

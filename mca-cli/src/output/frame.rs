@@ -16,8 +16,6 @@ pub struct Frame {
     pub step: u64,
     /// Simulated time, s.
     pub time: Real,
-    /// 2 or 3.
-    pub dimension: usize,
     /// Automaton radius for glyphs (half the automaton size), m.
     pub radius: Real,
     /// Positions, m.
@@ -68,7 +66,6 @@ impl Frame {
         let mut f = Frame {
             step: solver.step,
             time: solver.time,
-            dimension: D::N,
             radius: 0.5 * spacing,
             ..Default::default()
         };

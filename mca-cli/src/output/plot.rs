@@ -20,8 +20,6 @@ pub enum Unit {
     Joule,
     /// Time, s.
     Second,
-    /// Force, N.
-    Newton,
 }
 
 impl Unit {
@@ -31,7 +29,6 @@ impl Unit {
             Unit::Pascal => "Pa",
             Unit::Joule => "J",
             Unit::Second => "s",
-            Unit::Newton => "N",
         }
     }
 

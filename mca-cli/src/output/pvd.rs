@@ -46,11 +46,6 @@ impl Collection {
         c
     }
 
-    /// The frames listed.
-    pub fn entries(&self) -> &[Entry] {
-        &self.entries
-    }
-
     /// Lists a frame and rewrites the file.
     pub fn add(&mut self, step: u64, time: f64, file: &str) -> Result<()> {
         self.entries.retain(|e| e.step != step);
@@ -121,8 +116,8 @@ mod tests {
             .unwrap();
         c.add(200, 2.5e-7, "frames/automata_000000200.vtu").unwrap();
         let r = Collection::resume(&path, 100);
-        assert_eq!(r.entries(), &c.entries()[..2]);
-        assert_eq!(r.entries()[1].time, 1.25e-7);
+        assert_eq!(r.entries, &c.entries[..2]);
+        assert_eq!(r.entries[1].time, 1.25e-7);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

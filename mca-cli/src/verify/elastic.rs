@@ -6,7 +6,7 @@
 //! the kinetic energy, lateral faces free. Aluminium: E = 70 GPa, nu = 0.3,
 //! rho = 2700 kg/m^3.
 
-use super::CaseResult;
+use super::{CaseResult, Figure};
 use crate::build::{build, Built, SceneDim};
 use crate::runner::{self, RunOptions, RunReport};
 use crate::scene::Scene;
@@ -292,7 +292,7 @@ impl Case {
             s += &format!("[[measure]]\nkind = \"stress\"\nname = \"sig_{a}\"\ngroup = \"{a}-max\"\naxis = \"{a}\"\n\n");
         }
         s += &format!(
-            "[run]\nduration = {:e}\ndamping = {{ local = 0.3 }}\n\n[output]\nevery = 0\n",
+            "[run]\nduration = {:e}\ndamping = {{ local = 0.3 }}\n\n[output]\nevery = 20\n",
             t_ramp + t_hold
         );
         let _ = cp;
@@ -300,14 +300,24 @@ impl Case {
     }
 
     /// Runs the case and compares.
-    pub fn run(&self) -> Result<Vec<CaseResult>> {
+    pub fn run(&self, figures: &mut Vec<Figure>) -> Result<Vec<CaseResult>> {
         let scene: Scene =
             toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
         let start = std::time::Instant::now();
-        let (measured, automata) = match self.dim {
+        let (measured, automata, slope, curve) = match self.dim {
             2 => self.measure(&run_case::<D2>(&scene)?),
             _ => self.measure(&run_case::<D3>(&scene)?),
         };
+        let eps_end = curve.last().map_or(0.0, |p| p.0);
+        figures.push(Figure {
+            case: self.name.clone(),
+            x: "gauge strain eps_yy".into(),
+            y: "core stress sigma_yy".into(),
+            measured_label: format!("MCA, {} automata", self.lattice),
+            measured: curve,
+            analytic_label: "continuum (formulation 12)".into(),
+            analytic: vec![(0.0, 0.0), (eps_end, slope * eps_end)],
+        });
         let wall = start.elapsed().as_secs_f64();
         let dim = self.dimension();
         let mut out = Vec::new();
@@ -328,7 +338,9 @@ impl Case {
         Ok(out)
     }
 
-    /// Measured `(quantity, expected, value, tolerance slot)` from the final state.
+    /// Measured `(quantity, expected, value, tolerance slot)` from the final state, the
+    /// automata, the analytic slope of core stress against gauge strain (Pa) and the
+    /// measured curve of the two.
     /// Material constants come from the gauge section (interior planes and core
     /// stress); the specimen-level values (end-group displacements and reaction over
     /// the cross-section) are reported too: they carry the compliant surface layer of
@@ -337,7 +349,12 @@ impl Case {
     fn measure<Dm: mca_core::math::Dim>(
         &self,
         (built, report): &(Built<Dm>, RunReport),
-    ) -> (Vec<(&'static str, f64, f64, Option<usize>)>, usize) {
+    ) -> (
+        Vec<(&'static str, f64, f64, Option<usize>)>,
+        usize,
+        f64,
+        Vec<(f64, f64)>,
+    ) {
         let last = |name: &str| -> f64 {
             let k = report.series.column(name).unwrap_or(0);
             report.series.rows.last().map_or(f64::NAN, |r| r[k])
@@ -364,8 +381,17 @@ impl Case {
         };
         let automata = built.packing.len();
         let (ge, gs) = (last("gauge_eps_y"), last("gauge_sig_y"));
+        let curve = match (
+            report.series.column("gauge_eps_y"),
+            report.series.column("gauge_sig_y"),
+        ) {
+            (Some(kx), Some(ky)) => report.series.rows.iter().map(|r| (r[kx], r[ky])).collect(),
+            _ => Vec::new(),
+        };
+        let slope: f64;
         let v = match self.load {
             Load::Uniaxial(_) => {
+                slope = if plane_strain { E / (1.0 - NU * NU) } else { E };
                 let (e, nu) = constants(gs / ge, -lateral("gauge_") / ge);
                 let eps = last("eps_y");
                 let (ea, nua) = constants(last("sig_y") / eps, -lateral("") / eps);
@@ -376,21 +402,25 @@ impl Case {
                     ("apparent_poisson_ratio", NU, nua, None),
                 ]
             }
-            Load::PureShear => vec![
-                ("shear_modulus", g, gs / (2.0 * ge), Some(0)),
-                (
-                    "apparent_shear_modulus",
-                    g,
-                    last("sig_y") / (2.0 * last("eps_y")),
-                    None,
-                ),
-            ],
+            Load::PureShear => {
+                slope = 2.0 * g;
+                vec![
+                    ("shear_modulus", g, gs / (2.0 * ge), Some(0)),
+                    (
+                        "apparent_shear_modulus",
+                        g,
+                        last("sig_y") / (2.0 * last("eps_y")),
+                        None,
+                    ),
+                ]
+            }
             Load::Hydrostatic => {
                 let (expected, d) = match self.mode {
                     None => (k3, 3.0),
                     Some("plane-strain") => (lam + g, 2.0),
                     Some(_) => (E / (2.0 * (1.0 - NU)), 2.0),
                 };
+                slope = d * expected;
                 vec![
                     ("bulk_modulus", expected, gs / (d * ge), Some(0)),
                     (
@@ -436,10 +466,11 @@ impl Case {
                     len += b - a;
                 }
                 let expected = len / compliance;
+                slope = expected;
                 vec![("youngs_modulus", expected, gs / ge, Some(0))]
             }
         };
-        (v, automata)
+        (v, automata, slope, curve)
     }
 }
 

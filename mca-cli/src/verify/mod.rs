@@ -6,7 +6,10 @@
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
 mod elastic;
+mod figure;
 mod plastic;
+
+pub use figure::Figure;
 
 use anyhow::Result;
 use serde::Serialize;
@@ -91,26 +94,40 @@ pub fn dump_scenes(quick: bool, dir: &Path) -> Result<()> {
 }
 
 /// All cases, quick or full size.
-pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
+pub fn cases(
+    quick: bool,
+    filter: Option<&str>,
+    figures: &mut Vec<Figure>,
+) -> Result<Vec<CaseResult>> {
     let mut out = Vec::new();
     for case in elastic::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
-        out.extend(case.run()?);
+        out.extend(case.run(figures)?);
     }
     for case in plastic::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
-        out.extend(case.run()?);
+        out.extend(case.run(figures)?);
     }
     Ok(out)
 }
 
 /// Prints the table, writes the JSON, and fails when a case fails.
-pub fn main(quick: bool, json: Option<&Path>, filter: Option<&str>) -> Result<()> {
-    let results = cases(quick, filter)?;
+pub fn main(
+    quick: bool,
+    json: Option<&Path>,
+    filter: Option<&str>,
+    plots: Option<&Path>,
+) -> Result<()> {
+    let mut figures = Vec::new();
+    let results = cases(quick, filter, &mut figures)?;
+    if let Some(dir) = plots {
+        let written = figure::write_all(dir, &figures)?;
+        println!("wrote {} plots into {}", written.len(), dir.display());
+    }
     println!(
         "{:<34} {:<16} {:<6} {:<16} {:>13} {:>13} {:>9} {:>7} {:>6} {:>8}",
         "case",

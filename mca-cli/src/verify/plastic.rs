@@ -1,10 +1,12 @@
-//! Elastic-plastic verification (formulation 12.5): uniaxial tension of aluminium with
-//! linear isotropic hardening to 1 % strain, then unloading. E = 70 GPa, nu = 0.3,
-//! sigma_y0 = 200 MPa, H = 10 GPa. Quantities come from the gauge section: yield
-//! stress (intersection of the elastic and the post-yield fits), tangent modulus,
-//! unloading modulus and residual strain at zero stress.
+//! Elastic-plastic verification (formulation 12.5): uniaxial tension with linear
+//! isotropic hardening, then unloading. Aluminium: E = 70 GPa, nu = 0.3,
+//! sigma_y0 = 200 MPa, H = 10 GPa, to 1 % strain; the seed paper's own test: E = 68.95
+//! GPa, sigma_y0 = 2 MPa, E_h = 10 GPa in the seed code's convention, to ten times the
+//! yield strain. Quantities come from the gauge section: yield stress (intersection of
+//! the elastic and the post-yield fits), tangent modulus, unloading modulus and
+//! residual strain at zero stress.
 
-use super::CaseResult;
+use super::{CaseResult, Figure};
 use crate::build::{build, Built, SceneDim};
 use crate::registry::plastic_model;
 use crate::runner::{self, RunOptions, RunReport};
@@ -13,12 +15,64 @@ use anyhow::{anyhow, Result};
 use mca_core::math::{D2, D3};
 use mca_core::switching::Never;
 
-const E: f64 = 70e9;
 const NU: f64 = 0.3;
-const SY: f64 = 200e6;
-const H: f64 = 10e9;
 const D: f64 = 1e-3;
-const PEAK: f64 = 0.01;
+
+/// A material with linear hardening and the peak strain of its test.
+#[derive(Clone, Copy, Debug)]
+pub struct Mat {
+    /// Young's modulus, Pa.
+    pub young: f64,
+    /// Initial yield stress, Pa.
+    pub yield_stress: f64,
+    /// Hardening slope, Pa, of the kind `slope_kind`.
+    pub slope: f64,
+    /// `plastic`, `tangent` or `seed-eh` (the scene's names).
+    pub slope_kind: &'static str,
+    /// Peak strain of the loading, 1.
+    pub peak: f64,
+}
+
+/// Formulation 12's aluminium.
+const ALUMINIUM: Mat = Mat {
+    young: 70e9,
+    yield_stress: 200e6,
+    slope: 10e9,
+    slope_kind: "plastic",
+    peak: 0.01,
+};
+
+/// The seed paper's test material (its `E_h` convention).
+pub const SEED: Mat = Mat {
+    young: 68.95e9,
+    yield_stress: 2e6,
+    slope: 10e9,
+    slope_kind: "seed-eh",
+    peak: 10.0 * 2e6 / 68.95e9,
+};
+
+impl Mat {
+    /// The plastic modulus `H` the slope means, Pa (formulation 12.5).
+    pub fn plastic_modulus(&self) -> f64 {
+        let (e, three_g) = (self.young, 3.0 * self.young / (2.0 * (1.0 + NU)));
+        match self.slope_kind {
+            "tangent" => e * self.slope / (e - self.slope),
+            "seed-eh" => three_g * self.slope / (three_g - self.slope),
+            _ => self.slope,
+        }
+    }
+
+    /// The tangent modulus of uniaxial stress after yield, Pa.
+    pub fn tangent_modulus(&self) -> f64 {
+        let h = self.plastic_modulus();
+        self.young * h / (self.young + h)
+    }
+
+    /// The analytic uniaxial stress at the peak strain, Pa.
+    pub fn peak_stress(&self) -> f64 {
+        self.yield_stress + self.tangent_modulus() * (self.peak - self.yield_stress / self.young)
+    }
+}
 
 /// One elastic-plastic case.
 pub struct Case {
@@ -30,6 +84,8 @@ pub struct Case {
     pub lattice: &'static str,
     /// Size in automaton sizes.
     pub size: [usize; 3],
+    /// Material and peak strain.
+    pub mat: Mat,
 }
 
 /// The cases.
@@ -39,16 +95,27 @@ pub fn cases(quick: bool) -> Vec<Case> {
         dim: 2,
         lattice: "hex",
         size: if quick { [12, 24, 1] } else { [24, 48, 1] },
+        mat: ALUMINIUM,
     }];
-    // The 3D case misses the 2-3 % tolerances at the sizes that fit here (yield
-    // +2.7 %, unloading modulus +2.0 %, residual strain -4 % at 8x16x8); it runs in
-    // the full suite only, where it reports its numbers, until that is understood.
+    // The 3D cases need 12 automata across to meet the 2 % tolerances (at 8x16x8 the
+    // yield stress is 2.7-2.8 % high: the core is two automata from the free faces,
+    // and the error falls with width); they run in the full suite.
     if !quick {
         v.push(Case {
             name: "plastic-tension-fcc",
             dim: 3,
             lattice: "fcc",
             size: [12, 24, 12],
+            mat: ALUMINIUM,
+        });
+        v.push(Case {
+            name: "seed-plastic-fcc",
+            dim: 3,
+            lattice: "fcc",
+            // At 8x16x8 the yield stress comes out 2.8 % high (the core is two
+            // automata from the free faces); at 12x24x12 it is within 2 %.
+            size: [12, 24, 12],
+            mat: SEED,
         });
     }
     v
@@ -75,11 +142,14 @@ impl Case {
         let dim = self.dim as usize;
         let ext: Vec<f64> = (0..dim).map(|k| self.size[k] as f64 * D).collect();
         let h = ext[1];
-        // Quasi-static: v / c_P about 1e-4 during loading.
-        let v = 6e-4 * 6000.0 / 4.0;
-        let u_peak = PEAK * h;
+        let m = self.mat;
+        let (e_mod, sy) = (m.young, m.yield_stress);
+        // Quasi-static: the loading to the peak takes as long as 1 % strain at
+        // v / c_P = 1.5e-4 (about 60 wave transits of the specimen height).
+        let v = 6e-4 * 6000.0 / 4.0 * m.peak / 0.01;
+        let u_peak = m.peak * h;
         let t_load = u_peak / v;
-        let u_back = 1.6 * (SY + 0.01 * E * H / (E + H)) / E * h;
+        let u_back = 1.6 * m.peak_stress() / e_mod * h;
         let t_unload = u_back / v;
         let ramp = 0.05 * t_load;
         // Half the displacement at each end.
@@ -125,8 +195,8 @@ impl Case {
         ghi_hi[1] = 0.75 * h + 0.5 * D;
         format!(
             "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
-             [[material]]\nname = \"al\"\nyoung = {E:e}\npoisson = {NU}\ndensity = 2700.0\nyield_stress = {SY:e}\n\
-             hardening = {{ kind = \"linear\", slope = {H:e}, slope_kind = \"plastic\" }}\n\n\
+             [[material]]\nname = \"al\"\nyoung = {e_mod:e}\npoisson = {NU}\ndensity = 2700.0\nyield_stress = {sy:e}\n\
+             hardening = {{ kind = \"linear\", slope = {:e}, slope_kind = \"{}\" }}\n\n\
              [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
              [specimen]\nshape = {{ type = \"box\", lo = [{zeros}], hi = [{}] }}\n\n\
              [[group]]\nname = \"bottom\"\nside = \"y-min\"\n\n[[group]]\nname = \"top\"\nside = \"y-max\"\n\n\
@@ -138,6 +208,8 @@ impl Case {
              [[measure]]\nkind = \"group-stress\"\nname = \"sig\"\ngroup = \"core\"\ncomponent = \"yy\"\n\n\
              [run]\nduration = {:e}\ndamping = {{ local = 0.3 }}\n\n[output]\nevery = 20\n",
             self.name,
+            m.slope,
+            m.slope_kind,
             self.lattice,
             vec_s(&ext),
             vec_s(&glo_lo),
@@ -153,7 +225,9 @@ impl Case {
     }
 
     /// Runs the case and compares with 12.5.
-    pub fn run(&self) -> Result<Vec<CaseResult>> {
+    pub fn run(&self, figures: &mut Vec<Figure>) -> Result<Vec<CaseResult>> {
+        let m = self.mat;
+        let (e_mod, sy, peak_strain) = (m.young, m.yield_stress, m.peak);
         let scene: Scene =
             toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
         let start = std::time::Instant::now();
@@ -170,7 +244,7 @@ impl Case {
             .map(|x| x.0)
             .unwrap_or(0);
         let (load, unload) = curve.split_at(k_peak + 1);
-        let eps_y = SY / E;
+        let eps_y = sy / e_mod;
         let elastic: Vec<_> = load
             .iter()
             .cloned()
@@ -179,7 +253,7 @@ impl Case {
         let hardening: Vec<_> = load
             .iter()
             .cloned()
-            .filter(|p| p.0 > 0.5 * PEAK && p.0 < 0.95 * PEAK)
+            .filter(|p| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain)
             .collect();
         let peak = load[k_peak];
         let unl: Vec<_> = unload
@@ -197,28 +271,29 @@ impl Case {
         let (e2, b2) = fit(&hardening);
         let (e3, b3) = fit(&unl);
         let yield_measured = e1 * (b2 - b1) / (e1 - e2) + b1;
-        let et = E * H / (E + H);
-        let sigma_peak = SY + et * (PEAK - eps_y);
+        let et = m.tangent_modulus();
+        let sigma_peak = m.peak_stress();
         // Residual strain of the unloading line at zero stress, shifted to the
-        // analytic peak strain (the gauge peak differs slightly from 1 %).
-        let residual = -b3 / e3 + (PEAK - peak.0);
-        let residual_expected = PEAK - sigma_peak / E;
+        // analytic peak strain (the gauge peak differs slightly from the nominal one).
+        let residual = -b3 / e3 + (peak_strain - peak.0);
+        let residual_expected = peak_strain - sigma_peak / e_mod;
         let dim = if self.dim == 3 {
             "3d"
         } else {
             "2d-plane-strain"
         };
         let (e_exp, et_exp, sy_exp) = if self.dim == 3 {
-            (E, et, SY)
+            (e_mod, et, sy)
         } else {
             // Plane strain: first yield of the in-plane uniaxial state and its elastic
             // modulus E/(1-nu^2); the post-yield slope is reported only.
             (
-                E / (1.0 - NU * NU),
+                e_mod / (1.0 - NU * NU),
                 f64::NAN,
-                SY / (1.0 - NU + NU * NU).sqrt(),
+                sy / (1.0 - NU + NU * NU).sqrt(),
             )
         };
+        figures.push(self.figure(&curve, e_exp, sy_exp, et_exp, peak.0));
         let mut out = vec![
             CaseResult::new(
                 self.name,
@@ -280,6 +355,37 @@ impl Case {
             ));
         }
         Ok(out)
+    }
+}
+
+impl Case {
+    /// The measured curve against the analytic one: elastic line to first yield, the
+    /// hardening line to the measured peak strain (3D), the elastic unloading line
+    /// (3D); plane strain has no closed form after yield and shows the elastic line.
+    fn figure(&self, curve: &Curve, e: f64, sy: f64, et: f64, eps_peak: f64) -> Figure {
+        let eps_y = sy / e;
+        let eps_min = curve.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        let eps_end = curve.last().map_or(0.0, |p| p.0);
+        let analytic = if et.is_finite() {
+            let s_peak = sy + et * (eps_peak - eps_y);
+            vec![
+                (0.0, 0.0),
+                (eps_y, sy),
+                (eps_peak, s_peak),
+                (eps_end.max(eps_min), s_peak - e * (eps_peak - eps_end)),
+            ]
+        } else {
+            vec![(0.0, 0.0), (eps_y, sy)]
+        };
+        Figure {
+            case: self.name.into(),
+            x: "gauge strain eps_yy".into(),
+            y: "core stress sigma_yy".into(),
+            measured_label: format!("MCA, {} automata", self.lattice),
+            measured: curve.clone(),
+            analytic_label: "analytic (formulation 12.5)".into(),
+            analytic,
+        }
     }
 }
 

@@ -1,0 +1,118 @@
+//! What `mca run` and `mca check` report: `summary.json`, the LAMMPS-like timing table,
+//! and the check table.
+
+use crate::atomic;
+use crate::estimate;
+use crate::registry::SceneInfo;
+use crate::runner::RunReport;
+use crate::scene::Scene;
+use anyhow::Result;
+use serde_json::{json, Map, Value};
+use std::path::Path;
+
+/// Writes `summary.json` into `out` (atomically).
+pub fn write(out: &Path, scene: &Scene, info: &SceneInfo, report: &RunReport) -> Result<()> {
+    let last: Map<String, Value> = report
+        .series
+        .columns
+        .iter()
+        .cloned()
+        .zip(
+            report
+                .series
+                .rows
+                .last()
+                .cloned()
+                .unwrap_or_default()
+                .into_iter()
+                .map(Value::from),
+        )
+        .collect();
+    let summary = json!({
+        "scene": scene,
+        "info": info,
+        "first_step": report.first_step,
+        "steps": report.steps,
+        "time_step": report.dt,
+        "wall_s": report.wall_s,
+        "output_s": report.output_s,
+        "automata": report.automata,
+        "pairs": report.pairs,
+        "automaton_steps_per_s": report.rate(),
+        "frames": report.frames,
+        "checkpoints": report.checkpoints,
+        "restarted_from": report.restarted_from,
+        "plots": report.plots,
+        "final": last,
+    });
+    atomic::write(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )
+}
+
+/// Prints the loop time, the phase timers and what was written.
+pub fn print(out: &Path, report: &RunReport) {
+    if let Some(p) = &report.restarted_from {
+        println!(
+            "continued from {} at step {}",
+            p.display(),
+            report.first_step
+        );
+    }
+    println!(
+        "Loop time of {:.3} s for {} steps with {} automata: {:.3e} automaton-steps/s",
+        report.wall_s,
+        report.steps,
+        report.automata,
+        report.rate()
+    );
+    let total = report.timers.total().max(1e-12);
+    for (name, t) in report.timers.rows() {
+        println!("  {name:<20} {t:>9.3} s {:>6.1} %", 100.0 * t / total);
+    }
+    println!("  {:<20} {:>9.3} s", "output", report.output_s);
+    println!(
+        "wrote {} ({} frames, {} checkpoints, {} plots)",
+        out.display(),
+        report.frames,
+        report.checkpoints.len(),
+        report.plots.len()
+    );
+}
+
+/// Prints what `mca check` found, as a table.
+pub fn print_check(scene: &Path, info: &SceneInfo) {
+    println!("{}: ok", scene.display());
+    println!("  {:<22} {}", "dimension", info.dimension);
+    println!("  {:<22} {}", "lattice", info.lattice);
+    println!("  {:<22} {}", "model", info.model);
+    println!("  {:<22} {}", "automata", info.automata);
+    println!("  {:<22} {}", "pairs", info.pairs);
+    println!("  {:<22} {:.4e} s", "time step", info.time_step);
+    println!(
+        "  {:<22} {:.4e} s ({:.2} of it used)",
+        "stable time step",
+        info.stable_time_step,
+        info.time_step / info.stable_time_step
+    );
+    println!(
+        "  {:<22} {} ({:.4e} s simulated)",
+        "steps", info.steps, info.duration
+    );
+    for (g, n) in &info.groups {
+        println!("  {:<22} {n} automata", format!("group {g}"));
+    }
+    if let Some(e) = &info.estimate {
+        println!("  {:<22} {}", "memory", estimate::bytes(e.memory_bytes));
+        println!(
+            "  {:<22} {:.3e} automaton-steps/s ({} steps timed)",
+            "speed", e.automaton_steps_per_s, e.burst_steps
+        );
+        println!(
+            "  {:<22} {}",
+            "estimated run time",
+            estimate::duration(e.run_wall_s)
+        );
+    }
+}
