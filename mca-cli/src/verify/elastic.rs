@@ -77,6 +77,21 @@ pub fn cases(quick: bool) -> Vec<Case> {
             tol,
         });
     }
+    // Convergence with resolution: the same tension at 8 and 12 automata across (16 is
+    // `tension-fcc` of the full suite), reported only.
+    if !quick {
+        for w in [8, 12] {
+            v.push(Case {
+                name: format!("convergence-fcc-w{w}"),
+                dim: 3,
+                mode: None,
+                lattice: "fcc",
+                load: Load::Uniaxial(1.0),
+                size: [w, 2 * w, w],
+                tol: [None, None],
+            });
+        }
+    }
     v.push(Case {
         name: "compression-fcc".into(),
         dim: 3,
