@@ -1,0 +1,158 @@
+//! The time-step loop allocates nothing on the heap (issue: no allocation per step).
+//!
+//! A counting global allocator records allocations made by the stepping thread; after
+//! the first steps (which may size scratch buffers), further steps of an elastic and an
+//! elastic-plastic specimen with a load-unload boundary condition must allocate zero
+//! times, in 3D and 2D.
+
+use mca_core::material::{IsotropicElastic, StressMode};
+use mca_core::math::{Dim, VectorSpace, D2, D3};
+use mca_core::packing::Packing;
+use mca_core::response::ResponseFunction;
+use mca_core::solver::{Damping, Profile, Solver, SolverConfig, VelocityBc};
+use mca_core::switching::Never;
+use mca_lattice::{Fcc, Hexagonal, Shape, SpecimenBuilder};
+use mca_models::plastic::{HardeningSlope, LinearHardening, VonMisesWilkins};
+use mca_models::LinearElastic;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn aluminium() -> IsotropicElastic {
+    IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap()
+}
+
+/// A bar pulled at its top layer and held at its bottom layer, with a load-unload
+/// table, damping and the default mean-stress scheme.
+fn bar<D: Dim, R: ResponseFunction<D> + Clone>(
+    packing: &Packing<D>,
+    model: R,
+    mode: StressMode,
+) -> Solver<D, R, Never> {
+    let probe = Solver::new(packing, model.clone(), Never, SolverConfig::new(mode, 1e-9)).unwrap();
+    let dt = 0.5 * probe.stable_time_step();
+    let mut config = SolverConfig::new(mode, dt);
+    config.damping = Damping {
+        local: 0.3,
+        viscous: 0.0,
+    };
+    let mut s = Solver::new(packing, model, Never, config).unwrap();
+    let y = |i: usize| packing.positions[i].get(1);
+    let (lo, hi) =
+        (0..packing.len()).fold((f64::MAX, f64::MIN), |a, i| (a.0.min(y(i)), a.1.max(y(i))));
+    let tol = 1e-6 * packing.spacing;
+    let group = |at: f64| -> Vec<u32> {
+        (0..packing.len())
+            .filter(|&i| (y(i) - at).abs() < tol)
+            .map(|i| i as u32)
+            .collect()
+    };
+    let comps = |p: Option<Profile>| -> Vec<Option<Profile>> {
+        (0..D::N)
+            .map(|k| if k == 1 { p.clone() } else { None })
+            .collect()
+    };
+    s.add_velocity_bc(VelocityBc {
+        name: "bottom".into(),
+        group: group(lo),
+        components: comps(Some(Profile::Constant(0.0))),
+        fix_rotation: false,
+    })
+    .unwrap();
+    let t = 40.0 * dt;
+    s.add_velocity_bc(VelocityBc {
+        name: "top".into(),
+        group: group(hi),
+        components: comps(Some(Profile::Table(vec![
+            [0.0, 0.0],
+            [t, 5.0],
+            [2.0 * t, -5.0],
+        ]))),
+        fix_rotation: false,
+    })
+    .unwrap();
+    s
+}
+
+fn steps_allocate<D: Dim, R: ResponseFunction<D>>(s: &mut Solver<D, R, Never>) -> u64 {
+    s.run(5).unwrap();
+    // The counter sees this thread's allocations.
+    let probe = allocations();
+    std::hint::black_box(Vec::<u64>::with_capacity(16));
+    assert_eq!(allocations(), probe + 1, "the allocation counter does not count");
+    let before = allocations();
+    s.run(100).unwrap();
+    allocations() - before
+}
+
+#[test]
+fn steps_do_not_allocate_3d() {
+    let fcc = Fcc::new(1e-3).unwrap();
+    let packing = SpecimenBuilder::<D3>::new(
+        &fcc,
+        Shape::cuboid([0.0, 0.0, 0.0].into(), [4e-3, 8e-3, 4e-3].into()),
+    )
+    .build()
+    .unwrap();
+    let mut elastic = bar(
+        &packing,
+        LinearElastic::single(aluminium()),
+        StressMode::ThreeD,
+    );
+    assert_eq!(steps_allocate(&mut elastic), 0, "elastic 3D steps allocate");
+    let h = LinearHardening::new(50e6, HardeningSlope::Plastic(10e9), &aluminium()).unwrap();
+    let plastic = VonMisesWilkins::single(aluminium(), h).unwrap();
+    let mut plastic = bar(&packing, plastic, StressMode::ThreeD);
+    assert_eq!(
+        steps_allocate(&mut plastic),
+        0,
+        "elastic-plastic 3D steps allocate"
+    );
+    // The plastic run did yield, so the correction path was exercised.
+    assert!(plastic.automata.state.iter().any(|s| s.eps_p > 0.0));
+}
+
+#[test]
+fn steps_do_not_allocate_2d() {
+    let hex = Hexagonal::new(1e-3, 1e-3).unwrap();
+    let packing =
+        SpecimenBuilder::<D2>::new(&hex, Shape::cuboid([0.0, 0.0].into(), [8e-3, 16e-3].into()))
+            .build()
+            .unwrap();
+    let mut s = bar(
+        &packing,
+        LinearElastic::single(aluminium()),
+        StressMode::PlaneStrain,
+    );
+    assert_eq!(steps_allocate(&mut s), 0, "elastic 2D steps allocate");
+}
