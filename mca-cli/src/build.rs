@@ -25,6 +25,9 @@ pub trait SceneDim: Dim {
 
 impl SceneDim for D3 {
     fn lattice(cfg: &LatticeConfig) -> Result<Box<dyn Lattice<D3>>> {
+        if let Some(t) = cfg.thickness {
+            bail!("lattice.thickness = {t} m applies to 2D scenes only; remove it for dimension 3");
+        }
         Ok(match cfg.kind.as_str() {
             "sc" => Box::new(Sc::new(cfg.spacing)?),
             "fcc" => Box::new(Fcc::new(cfg.spacing)?),
@@ -49,8 +52,8 @@ impl SceneDim for D3 {
 impl SceneDim for D2 {
     fn lattice(cfg: &LatticeConfig) -> Result<Box<dyn Lattice<D2>>> {
         Ok(match cfg.kind.as_str() {
-            "square" => Box::new(Square::new(cfg.spacing, cfg.thickness)?),
-            "hex" | "hexagonal" => Box::new(Hexagonal::new(cfg.spacing, cfg.thickness)?),
+            "square" => Box::new(Square::new(cfg.spacing, cfg.thickness())?),
+            "hex" | "hexagonal" => Box::new(Hexagonal::new(cfg.spacing, cfg.thickness())?),
             "sc" | "fcc" | "hcp" => bail!(
                 "lattice.kind = \"{}\" is a 3D lattice, but scene.dimension = 2 (use square or hex)",
                 cfg.kind
@@ -374,7 +377,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
             id as u16,
         ));
     }
-    check_size::<D>(&spec, lattice.as_ref(), scene.lattice.thickness)?;
+    check_size::<D>(&spec, lattice.as_ref(), scene.lattice.thickness())?;
     let packing = SpecimenBuilder::new(lattice.as_ref(), spec)
         .orientation(orientation)
         .regions(regions)
@@ -390,6 +393,9 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         }
         let members: Vec<u32> = match (&g.shape, &g.side) {
             (Some(s), None) => {
+                if g.layers.is_some() {
+                    bail!("{what}: layers applies to side groups only; remove it or use side");
+                }
                 let s = shape::<D>(s, &format!("{what}.shape"))?;
                 (0..packing.len() as u32)
                     .filter(|&a| s.contains(&packing.positions[a as usize]))

@@ -34,7 +34,7 @@ enum Command {
     Run {
         /// Scene file (TOML).
         scene: PathBuf,
-        /// Output folder (default: out/<scene name>).
+        /// Output folder (default: out/<scene file name without .toml>).
         #[arg(long)]
         out: Option<PathBuf>,
         /// No progress bar or log lines.
@@ -95,6 +95,7 @@ fn read_scene(path: &Path) -> Result<(scene::Scene, scene_file::SceneSource)> {
 }
 
 fn main() {
+    restore_sigpipe();
     let cli = Cli::parse();
     if let Err(e) = dispatch(cli.command) {
         eprintln!("error: {e:#}");
@@ -154,9 +155,19 @@ fn dispatch(cmd: Command) -> Result<()> {
             dump_scenes,
             plots,
         } => match dump_scenes {
-            Some(dir) => verify::dump_scenes(quick, &dir),
+            Some(dir) => verify::dump_scenes(quick, filter.as_deref(), &dir),
             None => verify::main(quick, json.as_deref(), filter.as_deref(), plots.as_deref()),
         },
         Command::New { kind, out } => starter::write(kind, out.as_deref()),
+    }
+}
+
+/// Ends the program quietly when its output pipe closes (`mca check s.toml | head`), as
+/// command-line tools do, instead of failing on the next print.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: sets the default disposition of one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

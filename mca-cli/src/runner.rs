@@ -194,11 +194,17 @@ where
         None => None,
     };
     let first = solver.step;
+    if let Some(stop) = opts.stop_at.filter(|&s| s > built.steps) {
+        bail!(
+            "--stop-at {stop} is past the scene's last step {}; lengthen [run] instead",
+            built.steps
+        );
+    }
     let total = opts.stop_at.unwrap_or(built.steps);
     if first > total {
         bail!(
             "the run starts at step {first} (its checkpoint), past its last step {total}; \
-             give a larger --steps or a longer [run]"
+             give a larger --stop-at or a longer [run]"
         );
     }
     let columns = series::columns(built);
@@ -278,7 +284,6 @@ where
         );
     }
     let start = Instant::now();
-    let every = every.max(1);
     let rate =
         |k: u64| n_auto as f64 * (k - first) as f64 / start.elapsed().as_secs_f64().max(1e-12);
     for k in first + 1..=total {
@@ -291,7 +296,7 @@ where
             }
             return Err(e).with_context(|| "the run stopped; the series up to this step was kept");
         }
-        if k % every == 0 || last {
+        if (every > 0 && k % every == 0) || last {
             record(solver, &mut rows)?;
         }
         if let Some(f) = frames.as_mut() {

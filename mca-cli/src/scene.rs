@@ -120,7 +120,7 @@ pub enum HardeningConfig {
         /// Inline points.
         #[serde(default)]
         points: Vec<[f64; 2]>,
-        /// CSV file (two columns, optional header), relative to the working folder.
+        /// CSV file (two columns, optional header), relative to the scene file's folder.
         #[serde(default)]
         file: Option<String>,
     },
@@ -137,13 +137,16 @@ pub struct LatticeConfig {
     /// Lattice orientation in degrees: `[theta]` in 2D, `[z, y, x]` in 3D.
     #[serde(default)]
     pub orientation: Vec<f64>,
-    /// Out-of-plane thickness of 2D scenes, m.
-    #[serde(default = "one")]
-    pub thickness: f64,
+    /// Out-of-plane thickness of 2D scenes, m (default 1 m; refused in 3D).
+    #[serde(default)]
+    pub thickness: Option<f64>,
 }
 
-fn one() -> f64 {
-    1.0
+impl LatticeConfig {
+    /// The out-of-plane thickness of a 2D scene, m.
+    pub fn thickness(&self) -> f64 {
+        self.thickness.unwrap_or(1.0)
+    }
 }
 
 /// A shape, tagged by `type`.
@@ -392,4 +395,18 @@ pub enum MeasureConfig {
         /// `xx`, `yy`, `zz`, `xy`, `yz` or `xz`.
         component: String,
     },
+}
+
+impl Scene {
+    /// Makes the relative file names of the scene (hardening tables) relative to
+    /// `dir`, the folder of the scene file.
+    pub fn resolve_paths(&mut self, dir: &std::path::Path) {
+        for m in &mut self.materials {
+            if let Some(HardeningConfig::Table { file: Some(f), .. }) = &mut m.hardening {
+                if std::path::Path::new(f.as_str()).is_relative() {
+                    *f = dir.join(f.as_str()).to_string_lossy().into_owned();
+                }
+            }
+        }
+    }
 }

@@ -31,7 +31,10 @@ pub fn read(path: &Path) -> Result<(Scene, SceneSource)> {
         path: path.to_path_buf(),
         text,
     };
-    let scene = src.parse()?;
+    let mut scene = src.parse()?;
+    if let Some(dir) = path.parent() {
+        scene.resolve_paths(dir);
+    }
     Ok((scene, src))
 }
 

@@ -109,7 +109,11 @@ fn steps_allocate<D: Dim, R: ResponseFunction<D>>(s: &mut Solver<D, R, Never>) -
     // The counter sees this thread's allocations.
     let probe = allocations();
     std::hint::black_box(Vec::<u64>::with_capacity(16));
-    assert_eq!(allocations(), probe + 1, "the allocation counter does not count");
+    assert_eq!(
+        allocations(),
+        probe + 1,
+        "the allocation counter does not count"
+    );
     let before = allocations();
     s.run(100).unwrap();
     allocations() - before

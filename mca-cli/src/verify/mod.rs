@@ -82,13 +82,22 @@ impl CaseResult {
 }
 
 /// Writes the scene file of every case into `dir` (to rerun one with `mca run`).
-pub fn dump_scenes(quick: bool, dir: &Path) -> Result<()> {
+pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)?;
-    for c in elastic::cases(quick) {
-        std::fs::write(dir.join(format!("{}.toml", c.name)), c.scene())?;
-    }
-    for c in plastic::cases(quick) {
-        std::fs::write(dir.join(format!("{}.toml", c.name)), c.scene())?;
+    let keep = |name: &str| filter.is_none_or(|f| name.contains(f));
+    let mut scenes: Vec<(String, String)> = Vec::new();
+    scenes.extend(
+        elastic::cases(quick)
+            .iter()
+            .map(|c| (c.name.clone(), c.scene())),
+    );
+    scenes.extend(
+        plastic::cases(quick)
+            .iter()
+            .map(|c| (c.name.to_string(), c.scene())),
+    );
+    for (name, text) in scenes.into_iter().filter(|(n, _)| keep(n)) {
+        crate::atomic::write(&dir.join(format!("{name}.toml")), text.as_bytes())?;
     }
     Ok(())
 }

@@ -16,11 +16,21 @@ pub enum MeanStressScheme {
     /// Diagonal-solved Jacobi sweeps from the local predictor until the relative change
     /// is below `tol` or `max_sweeps` sweeps were made (4.2).
     Converged {
-        /// Relative stopping tolerance.
+        /// Relative stopping tolerance (default 1e-4).
+        #[serde(default = "default_tol")]
         tol: Real,
-        /// Sweep limit.
+        /// Sweep limit (default 50).
+        #[serde(default = "default_max_sweeps")]
         max_sweeps: u32,
     },
+}
+
+fn default_tol() -> Real {
+    1e-4
+}
+
+fn default_max_sweeps() -> u32 {
+    50
 }
 
 impl Default for MeanStressScheme {
@@ -29,8 +39,8 @@ impl Default for MeanStressScheme {
         // fully converged E and nu at 9 sweeps a step; the seed's predictor-corrector
         // is 0.3 % off in E and 1.4 % in nu; 1e-6 costs 15 sweeps for no visible gain.
         MeanStressScheme::Converged {
-            tol: 1e-4,
-            max_sweeps: 50,
+            tol: default_tol(),
+            max_sweeps: default_max_sweeps(),
         }
     }
 }
