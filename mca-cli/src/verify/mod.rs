@@ -8,6 +8,7 @@
 mod elastic;
 mod figure;
 mod plastic;
+mod plastic_paths;
 
 pub use figure::Figure;
 

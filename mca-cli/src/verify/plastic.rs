@@ -15,7 +15,8 @@ use anyhow::{anyhow, Result};
 use mca_core::math::{D2, D3};
 use mca_core::switching::Never;
 
-const NU: f64 = 0.3;
+/// Poisson's ratio of the cases.
+pub(super) const NU: f64 = 0.3;
 const D: f64 = 1e-3;
 
 /// A material with linear hardening and the peak strain of its test.
@@ -40,6 +41,14 @@ const ALUMINIUM: Mat = Mat {
     slope: 10e9,
     slope_kind: "plastic",
     peak: 0.01,
+};
+
+/// Formulation 12's aluminium driven in pure shear to three times the shear yield
+/// strain (`eps_yy = gamma / 2`).
+const SHEAR: Mat = Mat {
+    // gamma_y = sigma_y / (sqrt 3 G) = 4.2889e-3 (12.6); eps_yy = 1.5 gamma_y.
+    peak: 1.5 * 4.2889e-3,
+    ..ALUMINIUM
 };
 
 /// The seed paper's test material (its `E_h` convention).
@@ -74,6 +83,17 @@ impl Mat {
     }
 }
 
+/// The strain path of a case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PathLoad {
+    /// Uniaxial tension to the peak strain, then unloading into slight compression.
+    Tension,
+    /// Tension to the peak strain, then compression to minus the peak strain.
+    Cycle,
+    /// Pure shear (stretch along y, equal squeeze along x) to the peak strain along y.
+    Shear,
+}
+
 /// One elastic-plastic case.
 pub struct Case {
     /// Name.
@@ -86,6 +106,8 @@ pub struct Case {
     pub size: [usize; 3],
     /// Material and peak strain.
     pub mat: Mat,
+    /// Strain path.
+    pub load: PathLoad,
 }
 
 /// The cases.
@@ -96,7 +118,25 @@ pub fn cases(quick: bool) -> Vec<Case> {
         lattice: "hex",
         size: if quick { [12, 24, 1] } else { [24, 48, 1] },
         mat: ALUMINIUM,
+        load: PathLoad::Tension,
     }];
+    let small2 = if quick { [12, 24, 1] } else { [24, 48, 1] };
+    v.push(Case {
+        name: "plastic-shear-hex-pe",
+        dim: 2,
+        lattice: "hex",
+        size: [small2[0], small2[0], 1],
+        mat: SHEAR,
+        load: PathLoad::Shear,
+    });
+    v.push(Case {
+        name: "plastic-cycle-hex-pe",
+        dim: 2,
+        lattice: "hex",
+        size: small2,
+        mat: ALUMINIUM,
+        load: PathLoad::Cycle,
+    });
     // The 3D cases need 12 automata across to meet the 2 % tolerances (at 8x16x8 the
     // yield stress is 2.7-2.8 % high: the core is two automata from the free faces,
     // and the error falls with width); they run in the full suite.
@@ -107,6 +147,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             lattice: "fcc",
             size: [12, 24, 12],
             mat: ALUMINIUM,
+            load: PathLoad::Tension,
         });
         v.push(Case {
             name: "seed-plastic-fcc",
@@ -116,12 +157,30 @@ pub fn cases(quick: bool) -> Vec<Case> {
             // automata from the free faces); at 12x24x12 it is within 2 %.
             size: [12, 24, 12],
             mat: SEED,
+            load: PathLoad::Tension,
+        });
+        v.push(Case {
+            name: "plastic-shear-fcc",
+            dim: 3,
+            lattice: "fcc",
+            size: [12, 12, 12],
+            mat: SHEAR,
+            load: PathLoad::Shear,
+        });
+        v.push(Case {
+            name: "plastic-cycle-fcc",
+            dim: 3,
+            lattice: "fcc",
+            size: [12, 24, 12],
+            mat: ALUMINIUM,
+            load: PathLoad::Cycle,
         });
     }
     v
 }
 
-fn fit(points: &[(f64, f64)]) -> (f64, f64) {
+/// Least-squares line `(slope, intercept)` through points.
+pub(super) fn fit(points: &[(f64, f64)]) -> (f64, f64) {
     let n = points.len() as f64;
     let (sx, sy) = points
         .iter()
@@ -139,89 +198,56 @@ fn fit(points: &[(f64, f64)]) -> (f64, f64) {
 impl Case {
     /// The scene text of the case.
     pub fn scene(&self) -> String {
-        let dim = self.dim as usize;
-        let ext: Vec<f64> = (0..dim).map(|k| self.size[k] as f64 * D).collect();
-        let h = ext[1];
+        let h = self.size[1] as f64 * D;
         let m = self.mat;
-        let (e_mod, sy) = (m.young, m.yield_stress);
         // Quasi-static: the loading to the peak takes as long as 1 % strain at
         // v / c_P = 1.5e-4 (about 60 wave transits of the specimen height).
         let v = 6e-4 * 6000.0 / 4.0 * m.peak / 0.01;
-        let u_peak = m.peak * h;
-        let t_load = u_peak / v;
-        let u_back = 1.6 * m.peak_stress() / e_mod * h;
-        let t_unload = u_back / v;
+        let t_load = m.peak * h / v;
         let ramp = 0.05 * t_load;
-        // Half the displacement at each end.
-        let table = |sign: f64| {
-            let hv = sign * 0.5 * v;
-            format!(
-                "[[0.0, 0.0], [{ramp:e}, {hv:e}], [{:e}, {hv:e}], [{:e}, {:e}], [{:e}, {:e}], [{:e}, 0.0]]",
-                t_load,
-                t_load + 2.0 * ramp,
-                -hv,
-                t_load + 2.0 * ramp + t_unload,
-                -hv,
-                t_load + 3.0 * ramp + t_unload
-            )
+        // Strain-rate legs `(duration, sign)` of the y stretch, and whether x is
+        // squeezed at the same rate (pure shear).
+        let (legs, shear): (Vec<(f64, f64)>, bool) = match self.load {
+            PathLoad::Tension => {
+                let t_unload = 1.6 * m.peak_stress() / m.young * h / v;
+                (vec![(t_load, 1.0), (t_unload, -1.0)], false)
+            }
+            PathLoad::Cycle => (vec![(t_load, 1.0), (2.0 * t_load, -1.0)], false),
+            PathLoad::Shear => (vec![(t_load, 1.0)], true),
         };
-        let vec_s = |v: &[f64]| {
-            v.iter()
-                .map(|c| format!("{c:e}"))
+        // Velocity table of one end: ramps of `ramp` between the legs.
+        let table = |half: f64| {
+            let mut pts = vec![(0.0, 0.0)];
+            let mut t = 0.0;
+            for (k, &(dur, sign)) in legs.iter().enumerate() {
+                // The first leg includes its start-up ramp; later legs follow a
+                // reversal of two ramps.
+                let (r, len) = if k == 0 {
+                    (ramp, dur)
+                } else {
+                    (2.0 * ramp, 2.0 * ramp + dur)
+                };
+                pts.push((t + r, sign * half * v));
+                t += len;
+                pts.push((t, sign * half * v));
+            }
+            pts.push((t + ramp, 0.0));
+            let total = t + ramp;
+            let text = pts
+                .iter()
+                .map(|(t, v)| format!("[{t:e}, {v:e}]"))
                 .collect::<Vec<_>>()
-                .join(", ")
+                .join(", ");
+            (format!("[{text}]"), total)
         };
-        let zeros = vec!["0.0"; dim].join(", ");
-        let mode = if dim == 2 {
-            "mode = \"plane-strain\"\n"
-        } else {
-            ""
-        };
-        let comps = |t: String| -> String {
-            (0..dim)
-                .map(|k| if k == 1 { t.clone() } else { "\"free\"".into() })
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let quarter: Vec<f64> = ext.iter().map(|e| 0.25 * e).collect();
-        let three: Vec<f64> = ext.iter().map(|e| 0.75 * e).collect();
-        let mut glo_lo = quarter.clone();
-        let mut glo_hi = three.clone();
-        glo_lo[1] = 0.25 * h - 0.5 * D;
-        glo_hi[1] = 0.25 * h + 0.5 * D;
-        let mut ghi_lo = quarter.clone();
-        let mut ghi_hi = three.clone();
-        ghi_lo[1] = 0.75 * h - 0.5 * D;
-        ghi_hi[1] = 0.75 * h + 0.5 * D;
-        format!(
-            "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
-             [[material]]\nname = \"al\"\nyoung = {e_mod:e}\npoisson = {NU}\ndensity = 2700.0\nyield_stress = {sy:e}\n\
-             hardening = {{ kind = \"linear\", slope = {:e}, slope_kind = \"{}\" }}\n\n\
-             [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
-             [specimen]\nshape = {{ type = \"box\", lo = [{zeros}], hi = [{}] }}\n\n\
-             [[group]]\nname = \"bottom\"\nside = \"y-min\"\n\n[[group]]\nname = \"top\"\nside = \"y-max\"\n\n\
-             [[group]]\nname = \"glo\"\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n\
-             [[group]]\nname = \"ghi\"\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n\
-             [[group]]\nname = \"core\"\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n\
-             [[boundary]]\ngroup = \"bottom\"\nvelocity = [{}]\n\n[[boundary]]\ngroup = \"top\"\nvelocity = [{}]\n\n\
-             [[measure]]\nkind = \"strain\"\nname = \"eps\"\ngroups = [\"glo\", \"ghi\"]\naxis = \"y\"\n\n\
-             [[measure]]\nkind = \"group-stress\"\nname = \"sig\"\ngroup = \"core\"\ncomponent = \"yy\"\n\n\
-             [run]\nduration = {:e}\ndamping = {{ local = 0.3 }}\n\n[output]\nevery = 20\n",
-            self.name,
-            m.slope,
-            m.slope_kind,
-            self.lattice,
-            vec_s(&ext),
-            vec_s(&glo_lo),
-            vec_s(&glo_hi),
-            vec_s(&ghi_lo),
-            vec_s(&ghi_hi),
-            vec_s(&quarter),
-            vec_s(&three),
-            comps(table(-1.0)),
-            comps(table(1.0)),
-            t_load + 3.0 * ramp + t_unload + 0.1 * t_load
-        )
+        let (top, total) = table(0.5);
+        let (bottom, _) = table(-0.5);
+        let mut ends = vec![("bottom", "y-min", 1, bottom), ("top", "y-max", 1, top)];
+        if shear {
+            ends.push(("left", "x-min", 0, table(0.5).0));
+            ends.push(("right", "x-max", 0, table(-0.5).0));
+        }
+        path_scene(self, &ends, total + 0.1 * t_load)
     }
 
     /// Runs the case and compares with 12.5.
@@ -231,11 +257,17 @@ impl Case {
         let scene: Scene =
             toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
         let start = std::time::Instant::now();
+        let shear = self.load == PathLoad::Shear;
         let (curve, automata) = match self.dim {
-            2 => curve(&run_case::<D2>(&scene)?),
-            _ => curve(&run_case::<D3>(&scene)?),
+            2 => curve(&run_case::<D2>(&scene)?, shear),
+            _ => curve(&run_case::<D3>(&scene)?, shear),
         };
         let wall = start.elapsed().as_secs_f64();
+        match self.load {
+            PathLoad::Tension => {}
+            PathLoad::Shear => return self.shear_results(&curve, automata, wall, figures),
+            PathLoad::Cycle => return self.cycle_results(&curve, automata, wall, figures),
+        }
         // Split into loading (up to the peak strain) and unloading.
         let k_peak = curve
             .iter()
@@ -389,17 +421,121 @@ impl Case {
     }
 }
 
-type Curve = Vec<(f64, f64)>;
-
-fn curve<Dm: mca_core::math::Dim>((built, report): &(Built<Dm>, RunReport)) -> (Curve, usize) {
-    let (ke, ks) = (
-        report.series.column("eps").unwrap_or(0),
-        report.series.column("sig").unwrap_or(0),
+/// A box of `case.size` automata of the case's material, end groups driven along their
+/// axis by velocity tables `(name, side, axis, table)`, gauge planes at a quarter and
+/// three quarters of each driven axis (measures `eps` along y, `epsx` along x), and the
+/// core's average stress (`sig` = yy, `sigx` = xx).
+fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) -> String {
+    let dim = case.dim as usize;
+    let m = case.mat;
+    let ext: Vec<f64> = (0..dim).map(|k| case.size[k] as f64 * D).collect();
+    let vec_s = |v: &[f64]| {
+        v.iter()
+            .map(|c| format!("{c:e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let quarter: Vec<f64> = ext.iter().map(|e| 0.25 * e).collect();
+    let three: Vec<f64> = ext.iter().map(|e| 0.75 * e).collect();
+    // A plane of automata across the gauge region at `frac` of axis `ax`.
+    let plane = |ax: usize, frac: f64| {
+        let (mut lo, mut hi) = (quarter.clone(), three.clone());
+        lo[ax] = frac * ext[ax] - 0.5 * D;
+        hi[ax] = frac * ext[ax] + 0.5 * D;
+        format!(
+            "shape = {{ type = \"box\", lo = [{}], hi = [{}] }}",
+            vec_s(&lo),
+            vec_s(&hi)
+        )
+    };
+    let mode = if dim == 2 {
+        "mode = \"plane-strain\"\n"
+    } else {
+        ""
+    };
+    let mut t = format!(
+        "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
+         [[material]]\nname = \"al\"\nyoung = {:e}\npoisson = {NU}\ndensity = 2700.0\n\
+         yield_stress = {:e}\n\
+         hardening = {{ kind = \"linear\", slope = {:e}, slope_kind = \"{}\" }}\n\n\
+         [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
+         [specimen]\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n\
+         [[group]]\nname = \"core\"\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n",
+        case.name,
+        m.young,
+        m.yield_stress,
+        m.slope,
+        m.slope_kind,
+        case.lattice,
+        vec!["0.0"; dim].join(", "),
+        vec_s(&ext),
+        vec_s(&quarter),
+        vec_s(&three),
     );
-    (
-        report.series.rows.iter().map(|r| (r[ke], r[ks])).collect(),
-        built.packing.len(),
-    )
+    let axes: Vec<usize> = {
+        let mut a: Vec<usize> = ends.iter().map(|e| e.2).collect();
+        a.dedup();
+        a
+    };
+    for &ax in &axes {
+        let n = ["x", "y", "z"][ax];
+        t += &format!(
+            "[[group]]\nname = \"g{n}lo\"\n{}\n\n[[group]]\nname = \"g{n}hi\"\n{}\n\n",
+            plane(ax, 0.25),
+            plane(ax, 0.75)
+        );
+        let (eps, sig, comp) = if ax == 1 {
+            ("eps", "sig", "yy")
+        } else {
+            ("epsx", "sigx", "xx")
+        };
+        t += &format!(
+            "[[measure]]\nkind = \"strain\"\nname = \"{eps}\"\ngroups = [\"g{n}lo\", \"g{n}hi\"]\n\
+             axis = \"{n}\"\n\n[[measure]]\nkind = \"group-stress\"\nname = \"{sig}\"\n\
+             group = \"core\"\ncomponent = \"{comp}\"\n\n"
+        );
+    }
+    for (name, side, ax, table) in ends {
+        let comps: Vec<String> = (0..dim)
+            .map(|k| {
+                if k == *ax {
+                    table.clone()
+                } else {
+                    "\"free\"".into()
+                }
+            })
+            .collect();
+        t += &format!(
+            "[[group]]\nname = \"{name}\"\nside = \"{side}\"\n\n\
+             [[boundary]]\ngroup = \"{name}\"\nvelocity = [{}]\n\n",
+            comps.join(", ")
+        );
+    }
+    t += &format!(
+        "[run]\nduration = {duration:e}\ndamping = {{ local = 0.3 }}\n\n[output]\nevery = 20\n"
+    );
+    t
+}
+
+/// Strain (1) against stress (Pa).
+pub(super) type Curve = Vec<(f64, f64)>;
+
+/// The gauge curve: `(eps_yy, sigma_yy)`, or for pure shear the engineering shear
+/// strain and the shear stress `(eps_yy - eps_xx, (sigma_yy - sigma_xx) / 2)`.
+fn curve<Dm: mca_core::math::Dim>(
+    (built, report): &(Built<Dm>, RunReport),
+    shear: bool,
+) -> (Curve, usize) {
+    let col = |n: &str| report.series.column(n).unwrap_or(0);
+    let (ke, ks, kex, ksx) = (col("eps"), col("sig"), col("epsx"), col("sigx"));
+    let points = report.series.rows.iter().map(|r| {
+        if shear {
+            (r[ke] - r[kex], 0.5 * (r[ks] - r[ksx]))
+        } else {
+            (r[ke], r[ks])
+        }
+    });
+    (points.collect(), built.packing.len())
 }
 
 fn run_case<Dm: SceneDim>(scene: &Scene) -> Result<(Built<Dm>, RunReport)> {
