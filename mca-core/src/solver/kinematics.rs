@@ -23,11 +23,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let r_old = p.dist[k];
             let qi = p.lever[k];
             let qj = r_old - qi;
+            let n_old = p.normal[k];
+            // The spins are mid-step values, so they act on the mid-step normal: with
+            // the end-of-step normal a rigid rotation by `theta` about an axis oblique
+            // to the pair would slide the contact point by `O(theta^2) r` per step
+            // (a spurious shear stress under rigid motion); with the mid-step normal
+            // the sliding of a rigid rotation is `r (theta - 2 sin(theta / 2))`.
+            let mid = n_old + n;
+            let n_mid = mid * (1.0 / mid.norm());
             let spin = a.angvel[i] * qi + a.angvel[j] * qj;
-            let w = (a.vel[j] - a.vel[i]) - D::ang_cross(&spin, &n);
+            let w = (a.vel[j] - a.vel[i]) - D::ang_cross(&spin, &n_mid);
             let dl = (w - n * n.dot(&w)) * dt;
             let dphi = (a.angvel[j] - a.angvel[i]) * dt;
-            let n_old = p.normal[k];
             let twirl = 0.5 * D::ang_along(&(a.angvel[i] + a.angvel[j]), &n) * dt;
             let mut tau = D::twirl(&D::tilt(&p.tau[k], &n_old, &n), &n, twirl);
             let mag = p.tau[k].norm();

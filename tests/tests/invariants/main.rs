@@ -9,6 +9,8 @@ mod lattice;
 // orientations, materials and initial states, in 3D, plane strain and plane stress):
 mod support;
 
+mod affine;
 mod energy;
 mod momentum;
+mod rigid;
 mod third_law;

@@ -450,6 +450,21 @@ impl<D: Setup> RigidDrive<D> {
         D::rotation(&self.axis, self.omega * dt * steps as Real)
     }
 
+    /// Largest distance of the automata from the exact rigid motion with rotation
+    /// `rot`, after [`RigidDrive::steps`] steps, m.
+    pub fn position_error<R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+        &self,
+        s: &Solver<D, R, S>,
+        rot: &D::Rotation,
+    ) -> Real {
+        let shift = self.centre + self.velocity * (s.config.dt * self.steps as Real);
+        self.arm
+            .iter()
+            .enumerate()
+            .map(|(i, arm)| (shift + D::rotate(rot, arm) - s.automata.pos[i]).norm())
+            .fold(0.0, Real::max)
+    }
+
     /// Sets the velocities and spins of the next step and advances the solver.
     pub fn step<R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         &mut self,
