@@ -489,16 +489,19 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         .iter()
         .map(|m| m.split(mode).p_wave)
         .fold(0.0, Real::max);
-    let stable_dt = 0.5 * r0 / cp;
+    let couple_factors = SolverConfig::new(mode, 1.0).couple_factors;
+    let estimate = mca_core::solver::estimate_stable_step(&packing, &materials, couple_factors);
+    let stable_dt = estimate.dt;
     let run = &scene.run;
     if !(run.safety > 0.0 && run.safety <= 0.5) {
         bail!(
-            "run.safety = {}; it must be in (0, 0.5] (the measured critical factor is 0.65)",
+            "run.safety = {}; it must be in (0, 0.5] (\"auto\" takes safety / 0.5 of the \
+             stable estimate, which is 0.67-0.79 of the exact critical step)",
             run.safety
         );
     }
     let dt = match &run.time_step {
-        TimeStepConfig::Word(w) if w == "auto" => run.safety * r0 / cp,
+        TimeStepConfig::Word(w) if w == "auto" => run.safety / 0.5 * stable_dt,
         TimeStepConfig::Word(w) => {
             bail!("run.time_step = \"{w}\"; use \"auto\" or a value in seconds")
         }
@@ -509,7 +512,10 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
             if *v > stable_dt {
                 bail!(
                     "run.time_step = {v:.4e} s is above the stable limit {stable_dt:.4e} s \
-                     (0.5 r0/c_P with r0 = {r0:.4e} m, c_P = {cp:.1} m/s); lower it or use \"auto\""
+                     (set by automaton {}, {:.0} % rotational; r0 = {r0:.4e} m, \
+                     c_P = {cp:.1} m/s); lower it or use \"auto\"",
+                    estimate.automaton,
+                    100.0 * estimate.rotational_share
                 );
             }
             *v

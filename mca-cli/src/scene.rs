@@ -295,7 +295,10 @@ pub struct RunConfig {
     /// `"auto"` (default) or a value in s.
     #[serde(default = "auto")]
     pub time_step: TimeStepConfig,
-    /// Safety factor of `"auto"`: `dt = safety r0_min / c_P,max` (default 0.3, at most 0.5).
+    /// Safety factor of `"auto"`: `dt = (safety / 0.5)` times the stable estimate of the
+    /// stiffest automaton (`mca_core::solver::estimate_stable_step`, 0.67-0.79 of the
+    /// exact critical step); default 0.3, at most 0.5 (for `nu = 0.3`, FCC: about
+    /// `0.28 r0 / c_P`).
     #[serde(default = "safety")]
     pub safety: f64,
     /// Pivot scheme (default converged, tol 1e-4).

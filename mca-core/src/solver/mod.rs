@@ -17,6 +17,7 @@ mod integrate;
 mod kinematics;
 mod mean_stress;
 mod plastic;
+mod stability;
 mod state;
 mod timers;
 mod update;
@@ -24,6 +25,9 @@ mod update;
 pub use boundary::{ForceBc, Profile, VelocityBc};
 pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
 pub use config::{Damping, MeanStressScheme, SolverConfig};
+pub use stability::{
+    critical_time_step, estimate_from, estimate_stable_step, CriticalStep, StepEstimate, MAX_DOFS,
+};
 pub use state::{pair_state, Automata, Incidence, Pairs};
 pub use timers::Timers;
 
@@ -346,17 +350,34 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         Ok(())
     }
 
-    /// Stable time step estimate `0.5 min r0 / max c_P` (formulation 10.2: the measured
-    /// critical factors are 0.65-0.76, so 0.5 is the hard limit), s.
+    /// Stable time step estimate of the stiffest automaton, s: see [`estimate_from`]
+    /// (translation, co-rotation and couples; 0.72-0.80 of the exact critical step of
+    /// every lattice, any Poisson ratio). Uses the reference normals.
     pub fn stable_time_step(&self) -> Real {
-        let r0 = self
-            .pairs
-            .dist0
-            .iter()
-            .cloned()
-            .fold(Real::INFINITY, Real::min);
-        let cp = self.consts.iter().map(|c| c.p_wave).fold(0.0, Real::max);
-        0.5 * r0 / cp
+        self.step_estimate().dt
+    }
+
+    /// [`Solver::stable_time_step`] with the automaton that sets it.
+    pub fn step_estimate(&self) -> StepEstimate {
+        let a = &self.automata;
+        let p = &self.pairs;
+        let normal: Vec<D::Vector> =
+            p.ij.iter()
+                .map(|&[i, j]| {
+                    let d = a.ref_pos[j as usize] - a.ref_pos[i as usize];
+                    d * (1.0 / d.norm())
+                })
+                .collect();
+        estimate_from::<D>(
+            &p.ij,
+            &p.area,
+            &p.q0,
+            &normal,
+            &p.compliance,
+            &p.couple_stiffness,
+            &a.mass[..a.owned],
+            &a.inertia[..a.owned],
+        )
     }
 
     /// Kinetic energy (translation and rotation), J.

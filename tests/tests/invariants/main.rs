@@ -13,4 +13,5 @@ mod affine;
 mod energy;
 mod momentum;
 mod rigid;
+mod stable_dt;
 mod third_law;
