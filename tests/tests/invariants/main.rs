@@ -12,6 +12,8 @@ mod support;
 mod affine;
 mod energy;
 mod momentum;
+mod permutation;
 mod rigid;
 mod stable_dt;
+mod symmetry;
 mod third_law;
