@@ -27,12 +27,16 @@ pub enum Error {
         hint: String,
     },
     /// The run became unstable (energy growth, excessive overlap).
-    #[error("unstable at step {step}: {why}")]
+    #[error("unstable at step {step}, automaton {automaton}: {why}; likely cause: {hint}")]
     Unstable {
         /// Step number.
         step: u64,
+        /// The automaton where it was detected.
+        automaton: usize,
         /// What was detected.
         why: String,
+        /// Probable cause.
+        hint: String,
     },
 }
 

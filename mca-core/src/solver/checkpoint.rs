@@ -493,6 +493,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             fracture: energy[3],
             friction: energy[4],
         };
+        self.watch_reference = None;
         Ok(())
     }
 }

@@ -61,8 +61,11 @@ pub struct SolverConfig {
     pub damping: Damping,
     /// Bending and torsion couple factors `[beta_b, beta_t]` (formulation 7.2).
     pub couple_factors: [Real; 2],
-    /// Check for non-finite values every this many steps (0: never).
+    /// Run the blow-up watch (non-finite values, energy growth, overlap) every this
+    /// many steps (0: never).
     pub check_every: u64,
+    /// Limits of the blow-up watch.
+    pub watch: super::WatchLimits,
 }
 
 impl SolverConfig {
@@ -75,6 +78,7 @@ impl SolverConfig {
             damping: Damping::default(),
             couple_factors: [1.0, 1.0],
             check_every: 100,
+            watch: super::WatchLimits::default(),
         }
     }
 }

@@ -21,6 +21,7 @@ mod stability;
 mod state;
 mod timers;
 mod update;
+mod watch;
 
 pub use boundary::{ForceBc, Profile, VelocityBc};
 pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
@@ -30,6 +31,7 @@ pub use stability::{
 };
 pub use state::{pair_state, Automata, Incidence, Pairs};
 pub use timers::Timers;
+pub use watch::{WatchLimits, WatchReference};
 
 use crate::error::{Error, Result};
 use crate::material::{SplitConstants, StressMode};
@@ -93,6 +95,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
     external_force: Vec<D::Vector>,
+    /// Energy reference of the blow-up watch (set at the first step).
+    pub watch_reference: Option<WatchReference>,
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -195,6 +199,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
+            watch_reference: None,
         })
     }
 
@@ -288,6 +293,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
     /// One velocity-Verlet step (formulation 10.1).
     pub fn advance(&mut self) -> Result<()> {
+        if self.config.check_every > 0 {
+            self.watch_start();
+        }
         let mut t = std::time::Instant::now();
         self.half_kick_and_drift();
         timers::lap(&mut t, &mut self.timers.integrate);
@@ -312,40 +320,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         timers::lap(&mut t, &mut self.timers.integrate);
         self.timers.steps += 1;
         if self.config.check_every > 0 && self.step % self.config.check_every == 0 {
-            self.check_finite()?;
-        }
-        Ok(())
-    }
-
-    /// Returns an error naming the first automaton with a non-finite position, velocity
-    /// or stress.
-    pub fn check_finite(&self) -> Result<()> {
-        let a = &self.automata;
-        for i in 0..a.owned {
-            let quantity = if !a.pos[i].is_finite() {
-                "position"
-            } else if !a.vel[i].is_finite() {
-                "velocity"
-            } else if !crate::math::SymTensor::is_finite(&a.stress[i]) {
-                "stress"
-            } else {
-                continue;
-            };
-            let stable = self.stable_time_step();
-            let hint = if self.config.dt > stable {
-                format!(
-                    "the time step {:.3e} s is above the stable estimate {:.3e} s",
-                    self.config.dt, stable
-                )
-            } else {
-                "check loads, materials and contacts for extreme values".into()
-            };
-            return Err(Error::NonFinite {
-                step: self.step,
-                automaton: i,
-                quantity,
-                hint,
-            });
+            self.check_watch()?;
         }
         Ok(())
     }

@@ -17,3 +17,4 @@ mod rigid;
 mod stable_dt;
 mod symmetry;
 mod third_law;
+mod watch;
