@@ -17,15 +17,21 @@ mod integrate;
 mod kinematics;
 mod mean_stress;
 mod plastic;
+mod stability;
 mod state;
 mod timers;
 mod update;
+mod watch;
 
 pub use boundary::{ForceBc, Profile, VelocityBc};
 pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
 pub use config::{Damping, MeanStressScheme, SolverConfig};
+pub use stability::{
+    critical_time_step, estimate_from, estimate_stable_step, CriticalStep, StepEstimate, MAX_DOFS,
+};
 pub use state::{pair_state, Automata, Incidence, Pairs};
 pub use timers::Timers;
+pub use watch::{WatchLimits, WatchReference};
 
 use crate::error::{Error, Result};
 use crate::material::{SplitConstants, StressMode};
@@ -89,6 +95,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
     external_force: Vec<D::Vector>,
+    /// Energy reference of the blow-up watch (set at the first step).
+    pub watch_reference: Option<WatchReference>,
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -191,6 +199,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
+            watch_reference: None,
         })
     }
 
@@ -284,6 +293,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
     /// One velocity-Verlet step (formulation 10.1).
     pub fn advance(&mut self) -> Result<()> {
+        if self.config.check_every > 0 {
+            self.watch_start();
+        }
         let mut t = std::time::Instant::now();
         self.half_kick_and_drift();
         timers::lap(&mut t, &mut self.timers.integrate);
@@ -308,55 +320,39 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         timers::lap(&mut t, &mut self.timers.integrate);
         self.timers.steps += 1;
         if self.config.check_every > 0 && self.step % self.config.check_every == 0 {
-            self.check_finite()?;
+            self.check_watch()?;
         }
         Ok(())
     }
 
-    /// Returns an error naming the first automaton with a non-finite position, velocity
-    /// or stress.
-    pub fn check_finite(&self) -> Result<()> {
-        let a = &self.automata;
-        for i in 0..a.owned {
-            let quantity = if !a.pos[i].is_finite() {
-                "position"
-            } else if !a.vel[i].is_finite() {
-                "velocity"
-            } else if !crate::math::SymTensor::is_finite(&a.stress[i]) {
-                "stress"
-            } else {
-                continue;
-            };
-            let stable = self.stable_time_step();
-            let hint = if self.config.dt > stable {
-                format!(
-                    "the time step {:.3e} s is above the stable estimate {:.3e} s",
-                    self.config.dt, stable
-                )
-            } else {
-                "check loads, materials and contacts for extreme values".into()
-            };
-            return Err(Error::NonFinite {
-                step: self.step,
-                automaton: i,
-                quantity,
-                hint,
-            });
-        }
-        Ok(())
-    }
-
-    /// Stable time step estimate `0.5 min r0 / max c_P` (formulation 10.2: the measured
-    /// critical factors are 0.65-0.76, so 0.5 is the hard limit), s.
+    /// Stable time step estimate of the stiffest automaton, s: see [`estimate_from`]
+    /// (translation, co-rotation and couples; 0.72-0.80 of the exact critical step of
+    /// every lattice, any Poisson ratio). Uses the reference normals.
     pub fn stable_time_step(&self) -> Real {
-        let r0 = self
-            .pairs
-            .dist0
-            .iter()
-            .cloned()
-            .fold(Real::INFINITY, Real::min);
-        let cp = self.consts.iter().map(|c| c.p_wave).fold(0.0, Real::max);
-        0.5 * r0 / cp
+        self.step_estimate().dt
+    }
+
+    /// [`Solver::stable_time_step`] with the automaton that sets it.
+    pub fn step_estimate(&self) -> StepEstimate {
+        let a = &self.automata;
+        let p = &self.pairs;
+        let normal: Vec<D::Vector> =
+            p.ij.iter()
+                .map(|&[i, j]| {
+                    let d = a.ref_pos[j as usize] - a.ref_pos[i as usize];
+                    d * (1.0 / d.norm())
+                })
+                .collect();
+        estimate_from::<D>(
+            &p.ij,
+            &p.area,
+            &p.q0,
+            &normal,
+            &p.compliance,
+            &p.couple_stiffness,
+            &a.mass[..a.owned],
+            &a.inertia[..a.owned],
+        )
     }
 
     /// Kinetic energy (translation and rotation), J.

@@ -9,6 +9,12 @@ mod lattice;
 // orientations, materials and initial states, in 3D, plane strain and plane stress):
 mod support;
 
+mod affine;
 mod energy;
 mod momentum;
+mod permutation;
+mod rigid;
+mod stable_dt;
+mod symmetry;
 mod third_law;
+mod watch;
