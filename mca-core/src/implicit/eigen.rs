@@ -140,12 +140,10 @@ pub fn largest_eigenvalue(
             }
         }
         let eig = t.symmetric_eigen();
-        let (imax, theta) = eig
-            .eigenvalues
-            .iter()
-            .cloned()
-            .enumerate()
-            .fold((0, Real::NEG_INFINITY), |b, (i, x)| if x > b.1 { (i, x) } else { b });
+        let (imax, theta) = eig.eigenvalues.iter().cloned().enumerate().fold(
+            (0, Real::NEG_INFINITY),
+            |b, (i, x)| if x > b.1 { (i, x) } else { b },
+        );
         let s = eig.eigenvectors.column(imax);
         let res = (beta[k - 1] * s[k - 1]).abs() / theta.abs().max(Real::MIN_POSITIVE);
         best = EigenEstimate {

@@ -112,6 +112,10 @@
 //! assert!((sol.stresses.pivot[0] - expected / 4.0).abs() < 1e-9 * expected);
 //! ```
 
+// Degree-of-freedom loops index several parallel arrays at once; index loops read
+// closer to the formulas than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 mod eigen;
 mod model;
 mod sparse;

@@ -527,11 +527,13 @@ impl<D: Dim> LinearModel<D> {
         }
         for a in 0..n {
             if self.mode.has_virtual_zz() {
-                out.stress[a].set_zz(self.constants(a).c * pivot[a]);
+                let s: &mut D::Sym = &mut out.stress[a];
+                s.set_zz(self.constants(a).c * pivot[a]);
             }
+            let s: &D::Sym = &out.stress[a];
             out.pivot[a] = match self.mode {
-                StressMode::PlaneStress => 0.5 * out.stress[a].kinematic_trace(),
-                _ => out.stress[a].trace() / 3.0,
+                StressMode::PlaneStress => 0.5 * s.kinematic_trace(),
+                _ => s.trace() / 3.0,
             };
         }
         out

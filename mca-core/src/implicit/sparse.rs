@@ -40,7 +40,7 @@ pub struct SparseMatrix {
 impl SparseMatrix {
     /// From `(row, col, value)` triplets; duplicates are summed, exact zeros kept.
     pub fn from_triplets(n: usize, mut t: Vec<(usize, usize, Real)>) -> Self {
-        t.sort_unstable_by(|a, b| (a.1, a.0).cmp(&(b.1, b.0)));
+        t.sort_unstable_by_key(|e| (e.1, e.0));
         let mut col_ptr = vec![0usize; n + 1];
         let mut row_idx = Vec::with_capacity(t.len());
         let mut values: Vec<Real> = Vec::with_capacity(t.len());
@@ -155,13 +155,7 @@ impl SparseMatrix {
 
     /// `y += A[rows, cols] x` for the sub-matrix of rows `rows` (a mask over all rows,
     /// giving the output position) and the columns listed in `cols` with values `x`.
-    pub fn mul_sub_add(
-        &self,
-        row_pos: &[usize],
-        cols: &[usize],
-        x: &[Real],
-        y: &mut [Real],
-    ) {
+    pub fn mul_sub_add(&self, row_pos: &[usize], cols: &[usize], x: &[Real], y: &mut [Real]) {
         for (&c, &xc) in cols.iter().zip(x) {
             if xc == 0.0 {
                 continue;
@@ -337,8 +331,7 @@ impl Factorization {
         match &self.inner {
             Inner::Ldlt { symbolic, values } => {
                 let par = faer::get_global_parallelism();
-                let mut mem =
-                    MemBuffer::new(symbolic.solve_in_place_scratch::<Real>(1, par));
+                let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<Real>(1, par));
                 LdltRef::new(symbolic, values).solve_in_place_with_conj(
                     Conj::No,
                     rhs.as_mut(),

@@ -151,8 +151,7 @@ impl<D: Dim> LinearModel<D> {
         let mut prescribed: Vec<Option<Real>> = vec![None; nm];
         for c in constraints {
             check_group(&c.name, &c.group, n)?;
-            if c.displacement.len() != D::N || !(c.rotation.is_empty() || c.rotation.len() == nr)
-            {
+            if c.displacement.len() != D::N || !(c.rotation.is_empty() || c.rotation.len() == nr) {
                 return Err(Error::Invalid {
                     what: format!("constraint `{}`", c.name),
                     why: format!(
@@ -185,7 +184,11 @@ impl<D: Dim> LinearModel<D> {
             if l.force.len() != D::N {
                 return Err(Error::Invalid {
                     what: format!("load `{}`", l.name),
-                    why: format!("{} force components given, {} expected", l.force.len(), D::N),
+                    why: format!(
+                        "{} force components given, {} expected",
+                        l.force.len(),
+                        D::N
+                    ),
                 });
             }
             let share = 1.0 / l.group.len() as Real;
