@@ -11,6 +11,7 @@ mod scene;
 mod scene_file;
 mod series;
 mod state_codec;
+mod static_run;
 mod suggest;
 mod verify;
 

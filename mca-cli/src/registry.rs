@@ -4,8 +4,9 @@
 use crate::build::{build, Built, SceneDim};
 use crate::estimate::{self, Estimate};
 use crate::runner::{self, RunOptions, RunReport};
-use crate::scene::Scene;
+use crate::scene::{Scene, SolverKind};
 use crate::state_codec::StateCodec;
+use crate::static_run;
 use anyhow::{bail, Result};
 use mca_core::math::{Dim, D2, D3};
 use mca_core::response::ResponseFunction;
@@ -37,6 +38,8 @@ pub struct SceneInfo {
     pub duration: f64,
     /// Groups and their sizes.
     pub groups: Vec<(String, usize)>,
+    /// `explicit` or `static` (then `steps` counts load steps).
+    pub solver: String,
     /// Memory and run time (`mca check` only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub estimate: Option<Estimate>,
@@ -58,6 +61,7 @@ fn info<D: Dim>(b: &Built<D>, model: &str) -> SceneInfo {
             .iter()
             .map(|g| (g.name.clone(), g.members.len()))
             .collect(),
+        solver: SolverKind::Explicit.name().into(),
         estimate: None,
     }
 }
@@ -108,6 +112,14 @@ where
 
 fn run_dim<D: SceneDim>(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome)> {
     let b = build::<D>(scene)?;
+    if let (SolverKind::Static, Job::Run(opts)) = (scene.run.solver, what) {
+        let steps = scene.run.load_steps.unwrap_or(static_run::LOAD_STEPS);
+        let report = static_run::run(&b, opts, steps)?;
+        let mut i = info(&b, "elastic");
+        i.solver = SolverKind::Static.name().into();
+        i.steps = steps;
+        return Ok((i, Outcome::Ran(Box::new(report))));
+    }
     if b.hardening.iter().any(Option::is_some) {
         let mut s = runner::solver(&b, plastic_model(&b)?, Never)?;
         let out = job(&b, &mut s, what)?;

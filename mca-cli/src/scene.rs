@@ -304,6 +304,36 @@ pub struct RunConfig {
     /// Damping.
     #[serde(default)]
     pub damping: mca_core::solver::Damping,
+    /// `"explicit"` (default): damped explicit dynamics; `"static"`: load-stepped
+    /// quasi-static solution of the linear elastic system (elastic scenes only).
+    #[serde(default)]
+    pub solver: SolverKind,
+    /// Load steps of a static run (default 10): the prescribed displacements (time
+    /// integrals of the boundary velocities) and the loads at `k / load_steps` of the
+    /// run's duration, one series row each.
+    #[serde(default)]
+    pub load_steps: Option<u64>,
+}
+
+/// `[run] solver`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverKind {
+    /// Explicit dynamics (velocity Verlet), damped for quasi-static loading.
+    #[default]
+    Explicit,
+    /// Load-stepped linear static solution (sparse factorization).
+    Static,
+}
+
+impl SolverKind {
+    /// `explicit` or `static`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Explicit => "explicit",
+            SolverKind::Static => "static",
+        }
+    }
 }
 
 fn auto() -> TimeStepConfig {

@@ -124,7 +124,7 @@ mod static_solve;
 pub use eigen::{largest_eigenvalue, CriticalTimeStep, EigenEstimate, LanczosOptions};
 pub use model::{AutomatonStresses, LinearModel, LinearPair, PairForces, Tangent};
 pub use sparse::{FactorKind, Factorization, SparseMatrix};
-pub use static_solve::{Constraint, Load, SolveReport, StaticSolution};
+pub use static_solve::{Constraint, Load, SolveReport, StaticProblem, StaticSolution};
 
 #[cfg(test)]
 mod tests;

@@ -81,11 +81,19 @@ pub struct StaticSolution<D: Dim> {
     pub rotation: Vec<D::AngVector>,
     /// Pair forces.
     pub pairs: PairForces<D>,
+    /// Internal generalised force of the pair forces (forces, N; torques, N m; motion
+    /// layout).
+    pub internal: Vec<Real>,
     /// Average stresses and pivots.
     pub stresses: AutomatonStresses<D>,
     /// Reaction of each constraint's group: the force the supports apply to hold it
     /// (sum over the group of `K x - f`), N.
     pub reactions: Vec<D::Vector>,
+    /// Largest reaction component of the automatic supports (N or N m); zero to
+    /// round-off for self-equilibrated loads.
+    pub support_reaction: Real,
+    /// Stored elastic energy `x^T K x / 2`, J.
+    pub energy: Real,
     /// Cost and accuracy.
     pub report: SolveReport,
 }
@@ -112,45 +120,277 @@ impl<D: Dim> StaticSolution<D> {
     }
 }
 
+/// A static problem with a fixed pattern of prescribed components, factored once: load
+/// steps change the prescribed values and the loads, not the matrix.
+pub struct StaticProblem<'m, D: Dim> {
+    model: &'m LinearModel<D>,
+    tangent: Tangent,
+    /// Prescribed flag of every motion component.
+    mask: Vec<bool>,
+    /// Free unknowns (motion components, then every pivot), in reduced order.
+    free: Vec<usize>,
+    /// Prescribed motion components.
+    fixed: Vec<usize>,
+    /// Reduced position of every unknown (`usize::MAX`: prescribed).
+    pos: Vec<usize>,
+    a_ff: super::sparse::SparseMatrix,
+    fact: Factorization,
+    /// Components held at zero to remove the rigid-body modes the constraints left
+    /// free (see [`StaticProblem::new`]).
+    supports: Vec<usize>,
+    assemble_seconds: Real,
+    factor_seconds: Real,
+}
+
+impl<'m, D: Dim> StaticProblem<'m, D> {
+    /// Assembles and factors the problem whose prescribed components are those of
+    /// `constraints` (their values are not used here).
+    ///
+    /// With `auto_support`, rigid-body modes the constraints leave free (e.g. the
+    /// lateral translations and the rotation about the load axis of a tension test
+    /// driven along one axis) are removed by holding, at the automaton nearest the
+    /// centroid, as many components as there are free modes (chosen to be independent
+    /// on those modes). These supports are statically determinate: under loads that do
+    /// no work on the free modes (self-equilibrated), their reactions vanish and they do
+    /// not change the solution; [`StaticSolution::support_reaction`] reports them.
+    /// Without it, free modes are an error naming them.
+    pub fn new(
+        model: &'m LinearModel<D>,
+        constraints: &[Constraint],
+        kind: FactorKind,
+        auto_support: bool,
+    ) -> Result<Self> {
+        let t0 = Instant::now();
+        let tangent = model.assemble();
+        let assemble_seconds = t0.elapsed().as_secs_f64();
+        let nm = model.n_motion();
+        let ntot = tangent.matrix.n;
+        let mut mask = vec![false; nm];
+        for (i, v) in model.prescribed_values(constraints)?.iter().enumerate() {
+            mask[i] = v.is_some();
+        }
+        let supports = if auto_support {
+            model.supports_for_free_modes(&mask)
+        } else {
+            Vec::new()
+        };
+        for &i in &supports {
+            mask[i] = true;
+        }
+        model.check_rigid_modes(&mask)?;
+        let mut free = Vec::with_capacity(ntot);
+        let mut fixed = Vec::new();
+        for (i, &m) in mask.iter().enumerate() {
+            if m {
+                fixed.push(i);
+            } else {
+                free.push(i);
+            }
+        }
+        free.extend(nm..ntot);
+        let mut pos = vec![usize::MAX; ntot];
+        for (q, &i) in free.iter().enumerate() {
+            pos[i] = q;
+        }
+        let a_ff = tangent.matrix.principal(&free);
+        let t1 = Instant::now();
+        let fact = Factorization::new(&a_ff, kind)?;
+        let factor_seconds = t1.elapsed().as_secs_f64();
+        Ok(StaticProblem {
+            model,
+            tangent,
+            mask,
+            free,
+            fixed,
+            pos,
+            a_ff,
+            fact,
+            supports,
+            assemble_seconds,
+            factor_seconds,
+        })
+    }
+
+    /// The assembled tangent.
+    pub fn tangent(&self) -> &Tangent {
+        &self.tangent
+    }
+
+    /// Motion components held by the automatic supports.
+    pub fn supports(&self) -> &[usize] {
+        &self.supports
+    }
+
+    /// Factorization used (`LDLT` or `LU`).
+    pub fn method(&self) -> &'static str {
+        self.fact.method()
+    }
+
+    /// Solves for prescribed values `constraints` (the same components as at
+    /// [`StaticProblem::new`]) and loads `loads`.
+    pub fn solve(&self, constraints: &[Constraint], loads: &[Load]) -> Result<StaticSolution<D>> {
+        let model = self.model;
+        let nd = model.dofs_per_automaton();
+        let nm = model.n_motion();
+        let ntot = self.tangent.matrix.n;
+        let n = model.len();
+        let prescribed = model.prescribed_values(constraints)?;
+        for (i, p) in prescribed.iter().enumerate() {
+            if p.is_some() != self.mask[i] && !(p.is_none() && self.supports.contains(&i)) {
+                return Err(Error::Invalid {
+                    what: "constraints".into(),
+                    why: "the prescribed components differ from those the problem was \
+                          factored for"
+                        .into(),
+                });
+            }
+        }
+        let fixed_val: Vec<Real> = self
+            .fixed
+            .iter()
+            .map(|&i| prescribed[i].unwrap_or(0.0))
+            .collect();
+        let mut f = vec![0.0; ntot];
+        for l in loads {
+            check_group(&l.name, &l.group, n)?;
+            if l.force.len() != D::N {
+                return Err(Error::Invalid {
+                    what: format!("load `{}`", l.name),
+                    why: format!(
+                        "{} force components given, {} expected",
+                        l.force.len(),
+                        D::N
+                    ),
+                });
+            }
+            let share = 1.0 / l.group.len() as Real;
+            for &a in &l.group {
+                for (k, v) in l.force.iter().enumerate() {
+                    if let Some(v) = v {
+                        f[a as usize * nd + k] += v * share;
+                    }
+                }
+            }
+        }
+        let t2 = Instant::now();
+        let mut rhs: Vec<Real> = self.free.iter().map(|&i| f[i]).collect();
+        let mut coupling = vec![0.0; self.free.len()];
+        self.tangent
+            .matrix
+            .mul_sub_add(&self.pos, &self.fixed, &fixed_val, &mut coupling);
+        for (r, c) in rhs.iter_mut().zip(&coupling) {
+            *r -= c;
+        }
+        let (y, residual) = self.fact.solve_refined(&self.a_ff, &rhs, 3);
+        if !(residual.is_finite() && residual < 1e-8) {
+            return Err(Error::Invalid {
+                what: "static solve".into(),
+                why: format!(
+                    "the {} factorization left a relative residual {residual:.3e}: the system \
+                     is singular or ill-conditioned (a part of the specimen without supports, \
+                     or an automaton without pairs?)",
+                    self.fact.method()
+                ),
+            });
+        }
+        let mut x = vec![0.0; ntot];
+        for (&i, &v) in self.fixed.iter().zip(&fixed_val) {
+            x[i] = v;
+        }
+        for (&i, &v) in self.free.iter().zip(&y) {
+            x[i] = v;
+        }
+        // Reactions: K x - f on the motion rows.
+        let mut kx = vec![0.0; ntot];
+        self.tangent.matrix.mul_vec(&x, &mut kx);
+        let reactions = constraints
+            .iter()
+            .map(|c| {
+                let mut r = D::Vector::zero();
+                for &a in &c.group {
+                    for k in 0..D::N {
+                        let i = a as usize * nd + k;
+                        let cur = r.get(k);
+                        r.set(k, cur + kx[i] - f[i]);
+                    }
+                }
+                r
+            })
+            .collect();
+        let support_reaction = self
+            .supports
+            .iter()
+            .map(|&i| (kx[i] - f[i]).abs())
+            .fold(0.0, Real::max);
+        let mut pivot = vec![0.0; n];
+        for a in 0..n {
+            let s = self.tangent.pivot_slot[a];
+            if s != u32::MAX {
+                pivot[a] = x[nm + s as usize];
+            }
+        }
+        let motion = &x[..nm];
+        model.fill_free_pivots(&self.tangent, motion, &mut pivot);
+        let pairs = model.pair_forces(motion, &pivot);
+        let stresses = model.stresses(&pairs, &pivot);
+        let internal = model.internal_forces(&pairs);
+        let mut displacement = Vec::with_capacity(n);
+        let mut rotation = Vec::with_capacity(n);
+        for a in 0..n {
+            let (u, w) = model.motion_of(motion, a);
+            displacement.push(u);
+            rotation.push(w);
+        }
+        let energy = -0.5
+            * internal
+                .iter()
+                .zip(motion)
+                .map(|(f, u)| f * u)
+                .sum::<Real>();
+        let solve_seconds = t2.elapsed().as_secs_f64();
+        Ok(StaticSolution {
+            displacement,
+            rotation,
+            pairs,
+            stresses,
+            internal,
+            reactions,
+            support_reaction,
+            energy,
+            report: SolveReport {
+                unknowns: self.free.len(),
+                nonzeros: self.a_ff.nnz(),
+                method: self.fact.method(),
+                residual,
+                assemble_seconds: self.assemble_seconds,
+                factor_seconds: self.factor_seconds,
+                solve_seconds,
+            },
+        })
+    }
+}
+
 impl<D: Dim> LinearModel<D> {
     /// Solves the linear static problem: prescribed components of `constraints`, loads
-    /// `loads`, every other component and every pivot free; assembles the tangent first.
-    ///
-    /// The constraints must remove the rigid-body modes (checked: an error names the
-    /// free mode). A statically determinate set of extra supports, e.g. one point held
-    /// in the lateral directions of a tension test, carries no force when the rest of
-    /// the loading is self-equilibrated, and so does not change the answer.
+    /// `loads`, every other component and every pivot free. The constraints must remove
+    /// the rigid-body modes (an error names a free mode); see [`StaticProblem`] for
+    /// automatic supports and for load steps on one factorization.
     pub fn solve_static(
         &self,
         constraints: &[Constraint],
         loads: &[Load],
     ) -> Result<StaticSolution<D>> {
-        let t0 = Instant::now();
-        let tangent = self.assemble();
-        let assemble_seconds = t0.elapsed().as_secs_f64();
-        let mut sol = self.solve_static_with(&tangent, constraints, loads, FactorKind::Auto)?;
-        sol.report.assemble_seconds = assemble_seconds;
-        Ok(sol)
+        StaticProblem::new(self, constraints, FactorKind::Auto, false)?.solve(constraints, loads)
     }
 
-    /// [`LinearModel::solve_static`] on an assembled tangent, with a chosen
-    /// factorization.
-    pub fn solve_static_with(
-        &self,
-        tangent: &Tangent,
-        constraints: &[Constraint],
-        loads: &[Load],
-        kind: FactorKind,
-    ) -> Result<StaticSolution<D>> {
+    /// Prescribed value of every motion component (later constraints override earlier
+    /// ones component by component).
+    fn prescribed_values(&self, constraints: &[Constraint]) -> Result<Vec<Option<Real>>> {
         let nd = self.dofs_per_automaton();
         let nr = nd - D::N;
-        let nm = self.n_motion();
-        let ntot = tangent.matrix.n;
-        let n = self.len();
-        // Prescribed values per motion component.
-        let mut prescribed: Vec<Option<Real>> = vec![None; nm];
+        let mut prescribed: Vec<Option<Real>> = vec![None; self.n_motion()];
         for c in constraints {
-            check_group(&c.name, &c.group, n)?;
+            check_group(&c.name, &c.group, self.len())?;
             if c.displacement.len() != D::N || !(c.rotation.is_empty() || c.rotation.len() == nr) {
                 return Err(Error::Invalid {
                     what: format!("constraint `{}`", c.name),
@@ -177,138 +417,28 @@ impl<D: Dim> LinearModel<D> {
                 }
             }
         }
-        self.check_rigid_modes(&prescribed)?;
-        let mut f = vec![0.0; ntot];
-        for l in loads {
-            check_group(&l.name, &l.group, n)?;
-            if l.force.len() != D::N {
-                return Err(Error::Invalid {
-                    what: format!("load `{}`", l.name),
-                    why: format!(
-                        "{} force components given, {} expected",
-                        l.force.len(),
-                        D::N
-                    ),
-                });
-            }
-            let share = 1.0 / l.group.len() as Real;
-            for &a in &l.group {
-                for (k, v) in l.force.iter().enumerate() {
-                    if let Some(v) = v {
-                        f[a as usize * nd + k] += v * share;
-                    }
-                }
-            }
-        }
-        let mut free = Vec::with_capacity(ntot);
-        let mut fixed = Vec::new();
-        let mut fixed_val = Vec::new();
-        for (i, p) in prescribed.iter().enumerate() {
-            match p {
-                Some(v) => {
-                    fixed.push(i);
-                    fixed_val.push(*v);
-                }
-                None => free.push(i),
-            }
-        }
-        free.extend(nm..ntot);
-        let mut pos = vec![usize::MAX; ntot];
-        for (q, &i) in free.iter().enumerate() {
-            pos[i] = q;
-        }
-        let mut rhs: Vec<Real> = free.iter().map(|&i| f[i]).collect();
-        let mut coupling = vec![0.0; free.len()];
-        tangent
-            .matrix
-            .mul_sub_add(&pos, &fixed, &fixed_val, &mut coupling);
-        for (r, c) in rhs.iter_mut().zip(&coupling) {
-            *r -= c;
-        }
-        let a_ff = tangent.matrix.principal(&free);
-        let t1 = Instant::now();
-        let fact = Factorization::new(&a_ff, kind)?;
-        let factor_seconds = t1.elapsed().as_secs_f64();
-        let t2 = Instant::now();
-        let (y, residual) = fact.solve_refined(&a_ff, &rhs, 3);
-        if !(residual.is_finite() && residual < 1e-8) {
-            return Err(Error::Invalid {
-                what: "static solve".into(),
-                why: format!(
-                    "the {} factorization left a relative residual {residual:.3e}: the system \
-                     is singular or ill-conditioned (a part of the specimen without supports, \
-                     or an automaton without pairs?)",
-                    fact.method()
-                ),
-            });
-        }
-        let mut x = vec![0.0; ntot];
-        for (&i, &v) in fixed.iter().zip(&fixed_val) {
-            x[i] = v;
-        }
-        for (&i, &v) in free.iter().zip(&y) {
-            x[i] = v;
-        }
-        // Reactions: K x - f on the motion rows.
-        let mut kx = vec![0.0; ntot];
-        tangent.matrix.mul_vec(&x, &mut kx);
-        let reactions = constraints
-            .iter()
-            .map(|c| {
-                let mut r = D::Vector::zero();
-                for &a in &c.group {
-                    for k in 0..D::N {
-                        let i = a as usize * nd + k;
-                        let cur = r.get(k);
-                        r.set(k, cur + kx[i] - f[i]);
-                    }
-                }
-                r
-            })
-            .collect();
-        let mut pivot = vec![0.0; n];
-        for a in 0..n {
-            let s = tangent.pivot_slot[a];
-            if s != u32::MAX {
-                pivot[a] = x[nm + s as usize];
-            }
-        }
-        let motion = &x[..nm];
-        self.fill_free_pivots(tangent, motion, &mut pivot);
-        let pairs = self.pair_forces(motion, &pivot);
-        let stresses = self.stresses(&pairs, &pivot);
-        let mut displacement = Vec::with_capacity(n);
-        let mut rotation = Vec::with_capacity(n);
-        for a in 0..n {
-            let (u, w) = self.motion_of(motion, a);
-            displacement.push(u);
-            rotation.push(w);
-        }
-        let solve_seconds = t2.elapsed().as_secs_f64();
-        Ok(StaticSolution {
-            displacement,
-            rotation,
-            pairs,
-            stresses,
-            reactions,
-            report: SolveReport {
-                unknowns: free.len(),
-                nonzeros: a_ff.nnz(),
-                method: fact.method(),
-                residual,
-                assemble_seconds: 0.0,
-                factor_seconds,
-                solve_seconds,
-            },
-        })
+        Ok(prescribed)
     }
 
-    /// Refuses constraints that leave a rigid-body mode (translation or rotation of the
-    /// whole specimen) free.
-    fn check_rigid_modes(&self, prescribed: &[Option<Real>]) -> Result<()> {
+    /// Rigid-body mode `m` (translations first, then rotations about the centroid,
+    /// lengths scaled by the specimen size) evaluated at motion component `i`.
+    fn rigid_mode_value(&self, centre: &D::Vector, size: Real, m: usize, i: usize) -> Real {
         let nd = self.dofs_per_automaton();
-        let nr = nd - D::N;
-        let nmodes = D::N + nr;
+        let (a, k) = (i / nd, i % nd);
+        if m < D::N {
+            (k == m) as u8 as Real
+        } else {
+            let w = ang_basis::<D>(m - D::N);
+            if k < D::N {
+                let rel = (self.positions[a] - *centre) * (1.0 / size);
+                D::ang_cross(&w, &rel).get(k)
+            } else {
+                w.get(k - D::N)
+            }
+        }
+    }
+
+    fn centre_and_size(&self) -> (D::Vector, Real) {
         let n = self.len();
         let mut centre = D::Vector::zero();
         for p in &self.positions {
@@ -321,63 +451,123 @@ impl<D: Dim> LinearModel<D> {
             .map(|p| (*p - centre).norm())
             .fold(0.0, Real::max)
             .max(Real::MIN_POSITIVE);
-        // Gram matrix of the rigid modes restricted to the prescribed components.
-        let mut gram = vec![0.0; nmodes * nmodes];
+        (centre, size)
+    }
+
+    /// Eigen-decomposition of the Gram matrix of the rigid modes over the prescribed
+    /// components: modes with a (relatively) zero eigenvalue are left free.
+    fn free_rigid_modes(&self, mask: &[bool]) -> Vec<nalgebra::DVector<Real>> {
+        let nd = self.dofs_per_automaton();
+        let nmodes = nd;
+        let (centre, size) = self.centre_and_size();
+        let mut gram = nalgebra::DMatrix::<Real>::zeros(nmodes, nmodes);
         let mut row = vec![0.0; nmodes];
-        for a in 0..n {
-            let rel = (self.positions[a] - centre) * (1.0 / size);
-            for k in 0..nd {
-                if prescribed[a * nd + k].is_none() {
-                    continue;
-                }
-                for (m, v) in row.iter_mut().enumerate() {
-                    *v = if m < D::N {
-                        (k == m) as u8 as Real
-                    } else {
-                        let w = ang_basis::<D>(m - D::N);
-                        if k < D::N {
-                            D::ang_cross(&w, &rel).get(k)
-                        } else {
-                            w.get(k - D::N)
-                        }
-                    };
-                }
-                for r in 0..nmodes {
-                    for c in 0..nmodes {
-                        gram[r * nmodes + c] += row[r] * row[c];
-                    }
+        for (i, _) in mask.iter().enumerate().filter(|(_, &m)| m) {
+            for (m, v) in row.iter_mut().enumerate() {
+                *v = self.rigid_mode_value(&centre, size, m, i);
+            }
+            for r in 0..nmodes {
+                for c in 0..nmodes {
+                    gram[(r, c)] += row[r] * row[c];
                 }
             }
         }
-        let g = nalgebra::DMatrix::from_row_slice(nmodes, nmodes, &gram);
-        let eig = g.clone().symmetric_eigen();
-        let gmax = eig.eigenvalues.iter().cloned().fold(0.0, Real::max);
-        for (m, &ev) in eig.eigenvalues.iter().enumerate() {
-            if ev <= 1e-10 * gmax {
-                let v = eig.eigenvectors.column(m);
-                let mut parts = Vec::new();
-                let names = ["x", "y", "z"];
-                for (q, c) in v.iter().enumerate() {
-                    if c.abs() > 0.1 {
-                        let what = if q < D::N {
-                            format!("translation {}", names[q])
-                        } else if nr == 1 {
-                            "rotation about z".to_string()
-                        } else {
-                            format!("rotation about {}", names[q - D::N])
-                        };
-                        parts.push(format!("{c:+.2} {what}"));
-                    }
+        let eig = gram.symmetric_eigen();
+        // Every mode has norm^2 >= n over all components; relative to that scale.
+        let scale = self.len() as Real;
+        (0..nmodes)
+            .filter(|&m| eig.eigenvalues[m] <= 1e-10 * scale)
+            .map(|m| eig.eigenvectors.column(m).into_owned())
+            .collect()
+    }
+
+    /// Components of the automaton nearest the centroid that, held at zero, remove the
+    /// rigid-body modes `mask` leaves free (greedy Gram-Schmidt on the mode values).
+    fn supports_for_free_modes(&self, mask: &[bool]) -> Vec<usize> {
+        let modes = self.free_rigid_modes(mask);
+        if modes.is_empty() {
+            return Vec::new();
+        }
+        let nd = self.dofs_per_automaton();
+        let (centre, size) = self.centre_and_size();
+        let a = (0..self.len())
+            .min_by(|&p, &q| {
+                let dp = (self.positions[p] - centre).norm();
+                let dq = (self.positions[q] - centre).norm();
+                dp.total_cmp(&dq)
+            })
+            .unwrap_or(0);
+        // Row of component i: the free modes evaluated there.
+        let rows: Vec<(usize, Vec<Real>)> = (0..nd)
+            .map(|k| {
+                let i = a * nd + k;
+                let v = modes
+                    .iter()
+                    .map(|mv| {
+                        (0..nd)
+                            .map(|m| mv[m] * self.rigid_mode_value(&centre, size, m, i))
+                            .sum()
+                    })
+                    .collect();
+                (i, v)
+            })
+            .collect();
+        let mut basis: Vec<Vec<Real>> = Vec::new();
+        let mut chosen = Vec::new();
+        let mut used = vec![false; nd];
+        for _ in 0..modes.len() {
+            let mut best = (0.0, usize::MAX, Vec::new());
+            for (q, (_, v)) in rows.iter().enumerate() {
+                if used[q] {
+                    continue;
                 }
-                return Err(Error::Invalid {
-                    what: "constraints".into(),
-                    why: format!(
-                        "the prescribed components leave a rigid-body mode free ({}); \
-                         hold a point or a line of the specimen in the free directions",
-                        parts.join(", ")
-                    ),
-                });
+                let mut r = v.clone();
+                for b in &basis {
+                    let c: Real = r.iter().zip(b).map(|(x, y)| x * y).sum();
+                    r.iter_mut().zip(b).for_each(|(x, y)| *x -= c * y);
+                }
+                let nr: Real = r.iter().map(|x| x * x).sum::<Real>().sqrt();
+                if nr > best.0 {
+                    best = (nr, q, r);
+                }
             }
+            if best.1 == usize::MAX || best.0 < 1e-8 {
+                break;
+            }
+            used[best.1] = true;
+            chosen.push(rows[best.1].0);
+            basis.push(best.2.iter().map(|x| x / best.0).collect());
+        }
+        chosen
+    }
+
+    /// Refuses a pattern of prescribed components that leaves a rigid-body mode
+    /// (translation or rotation of the whole specimen) free.
+    fn check_rigid_modes(&self, mask: &[bool]) -> Result<()> {
+        let nr = self.dofs_per_automaton() - D::N;
+        if let Some(v) = self.free_rigid_modes(mask).first() {
+            let names = ["x", "y", "z"];
+            let mut parts = Vec::new();
+            for (q, c) in v.iter().enumerate() {
+                if c.abs() > 0.1 {
+                    let what = if q < D::N {
+                        format!("translation {}", names[q])
+                    } else if nr == 1 {
+                        "rotation about z".to_string()
+                    } else {
+                        format!("rotation about {}", names[q - D::N])
+                    };
+                    parts.push(format!("{c:+.2} {what}"));
+                }
+            }
+            return Err(Error::Invalid {
+                what: "constraints".into(),
+                why: format!(
+                    "the prescribed components leave a rigid-body mode free ({}); \
+                     hold a point or a line of the specimen in the free directions",
+                    parts.join(", ")
+                ),
+            });
         }
         Ok(())
     }

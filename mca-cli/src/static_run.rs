@@ -1,0 +1,352 @@
+//! `solver = "static"`: the load-stepped quasi-static solution of an elastic scene by
+//! one sparse factorization of the linearised MCA system (`mca_core::implicit`).
+//!
+//! The scene is read as for the explicit solver. A prescribed velocity component
+//! becomes a prescribed displacement, its time integral from 0 (so the explicit ramp
+//! tables give the same final displacement); a load is taken at the load step's time.
+//! Load step `k` of `load_steps` sits at `t_k = k T / load_steps`, `T` the run's
+//! duration. Every load step writes one series row with the columns of the explicit
+//! run, filled from the static state (kinetic energy and momentum 0, pair work =
+//! external work = the stored elastic energy, pivot sweeps 0), and frames as the
+//! explicit run writes them. Rigid-body modes the boundary conditions leave free (the
+//! lateral translations of a tension test) are held by statically determinate supports
+//! at the centroid automaton (see `StaticProblem::new`); their reaction is checked to be
+//! negligible.
+
+use crate::build::{Built, SceneDim};
+use crate::output::{loading_curve, FrameOutput};
+use crate::runner::{self, RunOptions, RunReport};
+use crate::series::{self, Series};
+use anyhow::{bail, Context, Result};
+use mca_core::implicit::{
+    Constraint, FactorKind, LinearModel, Load, StaticProblem, StaticSolution,
+};
+use mca_core::math::{Dim, Real, VectorSpace};
+use mca_core::response::ResponseFunction;
+use mca_core::solver::{Profile, Solver};
+use mca_core::switching::SwitchingCriterion;
+use mca_models::LinearElastic;
+use std::io::Write;
+use std::time::Instant;
+
+/// Default number of load steps.
+pub const LOAD_STEPS: u64 = 10;
+
+/// `integral_0^t p(s) ds` of a velocity profile, m (exact for the piecewise-linear
+/// tables, which hold their first value before the first point and their last after the
+/// last).
+pub fn displacement(p: &Profile, t: Real) -> Real {
+    match p {
+        Profile::Constant(v) => v * t,
+        Profile::Table(pts) => {
+            if t <= 0.0 {
+                return 0.0;
+            }
+            // The profile is linear between breakpoints: two-point Gauss-like rule at
+            // the quarter points is exact on each piece, and never evaluates a jump.
+            let mut cuts: Vec<Real> = vec![0.0];
+            cuts.extend(pts.iter().map(|q| q[0]).filter(|&s| s > 0.0 && s < t));
+            cuts.push(t);
+            cuts.windows(2)
+                .map(|w| {
+                    let h = w[1] - w[0];
+                    if h <= 0.0 {
+                        0.0
+                    } else {
+                        0.5 * h * (p.at(w[0] + 0.25 * h) + p.at(w[0] + 0.75 * h))
+                    }
+                })
+                .sum()
+        }
+    }
+}
+
+/// The constraints (prescribed displacements at time `t`) of the velocity conditions.
+fn constraints<D: Dim>(built: &Built<D>, t: Real) -> Vec<Constraint> {
+    let nr = D::AngVector::len();
+    built
+        .velocity_bcs
+        .iter()
+        .map(|bc| Constraint {
+            name: bc.name.clone(),
+            group: bc.group.clone(),
+            displacement: bc
+                .components
+                .iter()
+                .map(|c| c.as_ref().map(|p| displacement(p, t)))
+                .collect(),
+            rotation: if bc.fix_rotation {
+                vec![Some(0.0); nr]
+            } else {
+                Vec::new()
+            },
+        })
+        .collect()
+}
+
+/// The loads of the force conditions at time `t`.
+fn loads<D: Dim>(built: &Built<D>, t: Real) -> Vec<Load> {
+    built
+        .force_bcs
+        .iter()
+        .map(|bc| Load {
+            name: bc.name.clone(),
+            group: bc.group.clone(),
+            force: bc
+                .components
+                .iter()
+                .map(|c| c.as_ref().map(|p| p.at(t)))
+                .collect(),
+        })
+        .collect()
+}
+
+/// Writes a static solution into an explicit solver's state, so the series, frames and
+/// measures of the explicit run apply unchanged.
+fn fill<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+    s: &mut Solver<D, R, S>,
+    sol: &StaticSolution<D>,
+    loads: &[Load],
+    step: u64,
+    time: Real,
+) {
+    let nd = D::N + D::AngVector::len();
+    let a = &mut s.automata;
+    for i in 0..a.owned {
+        a.pos[i] = a.ref_pos[i] + sol.displacement[i];
+        a.vel[i] = D::Vector::zero();
+        a.angvel[i] = D::AngVector::zero();
+        let mut f = D::Vector::zero();
+        let mut t = D::AngVector::zero();
+        for k in 0..D::N {
+            f.set(k, sol.internal[i * nd + k]);
+        }
+        for k in 0..nd - D::N {
+            t.set(k, sol.internal[i * nd + D::N + k]);
+        }
+        a.force[i] = f;
+        a.torque[i] = t;
+        a.stress[i] = sol.stresses.stress[i];
+        a.skew[i] = sol.stresses.skew[i];
+        a.pivot[i] = sol.stresses.pivot[i];
+    }
+    for l in loads {
+        let share = 1.0 / l.group.len() as Real;
+        for &g in &l.group {
+            let f = &mut a.force[g as usize];
+            for (k, v) in l.force.iter().enumerate() {
+                if let Some(v) = v {
+                    let cur = f.get(k);
+                    f.set(k, cur + v * share);
+                }
+            }
+        }
+    }
+    let p = &mut s.pairs;
+    for k in 0..p.len() {
+        let [i, j] = p.ij[k];
+        let d = a.pos[j as usize] - a.pos[i as usize];
+        let r = d.norm();
+        p.dist[k] = r;
+        p.normal[k] = d * (1.0 / r);
+        p.sigma[k] = sol.pairs.sigma[k];
+        p.tau[k] = sol.pairs.tau[k];
+        p.couple[k] = sol.pairs.couple[k];
+    }
+    s.reactions.clone_from(&sol.reactions);
+    s.energy.pair_work = sol.energy;
+    s.energy.external = sol.energy;
+    s.step = step;
+    s.time = time;
+    s.last_sweeps = 0;
+}
+
+/// Runs an elastic scene with the static solver.
+pub fn run<D: SceneDim>(built: &Built<D>, opts: &RunOptions, load_steps: u64) -> Result<RunReport> {
+    if built.hardening.iter().any(Option::is_some) {
+        bail!(
+            "solver = \"static\" solves elastic scenes only: this scene has a plastic \
+             material (yield_stress), which needs Newton iterations with the consistent \
+             tangent, not implemented yet; use solver = \"explicit\""
+        );
+    }
+    if opts.restart.is_some() || opts.checkpoint_every > 0 {
+        bail!("solver = \"static\" writes no checkpoints and cannot restart from one");
+    }
+    if load_steps == 0 {
+        bail!("[run] load_steps must be at least 1");
+    }
+    let start = Instant::now();
+    let model = LinearModel::new(
+        &built.packing,
+        &built.materials,
+        built.config.mode,
+        built.config.couple_factors,
+    )?;
+    let duration = built.steps as Real * built.config.dt;
+    let problem = StaticProblem::new(
+        &model,
+        &constraints(built, duration),
+        FactorKind::Auto,
+        true,
+    )
+    .context("cannot set up the static problem")?;
+    let mut solver = runner::solver(
+        built,
+        LinearElastic::new(built.materials.clone())?,
+        mca_core::switching::Never,
+    )?;
+    let columns = series::columns(built);
+    let mut rows = Vec::new();
+    let mut csv = match &opts.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            let path = dir.join("series.csv");
+            let mut text = columns.join(",");
+            text.push('\n');
+            crate::atomic::write(&path, text.as_bytes())?;
+            Some(
+                std::fs::OpenOptions::new()
+                    .append(true)
+                    .open(&path)
+                    .with_context(|| format!("cannot open {}", path.display()))?,
+            )
+        }
+        None => None,
+    };
+    let mut frames = match &opts.out {
+        Some(dir) => Some(FrameOutput::new(
+            dir,
+            &built.output,
+            built.packing.spacing,
+            &built.material_names,
+            None,
+        )?),
+        None => None,
+    };
+    let mut row = Vec::new();
+    let mut output_s = 0.0;
+    let mut record = |s: &Solver<D, LinearElastic, mca_core::switching::Never>,
+                      rows: &mut Vec<Vec<Real>>|
+     -> Result<()> {
+        series::row(built, s, &mut row);
+        if let Some(f) = csv.as_mut() {
+            let line: Vec<String> = row.iter().map(|v| format!("{v:.10e}")).collect();
+            f.write_all(format!("{}\n", line.join(",")).as_bytes())?;
+        }
+        rows.push(row.clone());
+        Ok(())
+    };
+    record(&solver, &mut rows)?;
+    if let Some(f) = frames.as_mut() {
+        f.write(&solver, false)?;
+    }
+    let mut worst_support: Real = 0.0;
+    let mut reaction_scale: Real = 0.0;
+    for k in 1..=load_steps {
+        let t = duration * k as Real / load_steps as Real;
+        let ld = loads(built, t);
+        let sol = problem.solve(&constraints(built, t), &ld)?;
+        worst_support = worst_support.max(sol.support_reaction);
+        for r in &sol.reactions {
+            reaction_scale = reaction_scale.max(r.norm());
+        }
+        for l in &ld {
+            for v in l.force.iter().flatten() {
+                reaction_scale = reaction_scale.max(v.abs());
+            }
+        }
+        fill(&mut solver, &sol, &ld, k, t);
+        let last = k == load_steps;
+        record(&solver, &mut rows)?;
+        if let Some(f) = frames.as_mut() {
+            if f.due(k, last) {
+                let t0 = Instant::now();
+                f.write(&solver, last)?;
+                output_s += t0.elapsed().as_secs_f64();
+            }
+        }
+        if !opts.quiet {
+            println!(
+                "load step {k:>4}/{load_steps}  t = {t:.4e} s  stored energy {:.6e} J  \
+                 residual {:.1e}",
+                sol.energy, sol.report.residual
+            );
+        }
+    }
+    if worst_support > 1e-8 * reaction_scale.max(Real::MIN_POSITIVE) {
+        bail!(
+            "the loads are not self-equilibrated: the supports added to hold the free \
+             rigid-body modes carry {worst_support:.3e} (reactions up to \
+             {reaction_scale:.3e}); hold the specimen with boundary conditions"
+        );
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+    if !opts.quiet {
+        println!(
+            "static solve: {} unknowns, {} factorization, {} automatic supports",
+            problem.tangent().matrix.n,
+            problem.method(),
+            problem.supports().len()
+        );
+    }
+    let series = Series { columns, rows };
+    let mut plots = Vec::new();
+    if let (Some(dir), true) = (&opts.out, built.output.plots) {
+        let title = if built.name.is_empty() {
+            "mca run (static)".to_string()
+        } else {
+            format!("{} (static)", built.name)
+        };
+        plots = loading_curve::write(&dir.join("plots"), built, &series, &title)?;
+    }
+    Ok(RunReport {
+        series,
+        wall_s,
+        steps: load_steps,
+        first_step: 0,
+        automata: built.packing.len(),
+        pairs: built.packing.pairs.len(),
+        dt: duration / load_steps as Real,
+        timers: Default::default(),
+        output_s,
+        frames: frames.map_or(0, |f| f.written),
+        checkpoints: Vec::new(),
+        restarted_from: None,
+        plots,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn displacement_integrates_tables() {
+        assert_eq!(displacement(&Profile::Constant(2.0), 3.0), 6.0);
+        // Ramp 0 -> 2 over [0, 1], hold 2, then 0 from t = 3.
+        let p = Profile::Table(vec![[0.0, 0.0], [1.0, 2.0], [3.0, 2.0], [3.0, 0.0]]);
+        assert!((displacement(&p, 0.5) - 0.25).abs() < 1e-15);
+        assert!((displacement(&p, 1.0) - 1.0).abs() < 1e-15);
+        assert!((displacement(&p, 2.0) - 3.0).abs() < 1e-15);
+        assert!((displacement(&p, 5.0) - 5.0).abs() < 1e-15);
+        // Constant before the first point.
+        let q = Profile::Table(vec![[1.0, 1.0], [2.0, 3.0]]);
+        assert!((displacement(&q, 1.0) - 1.0).abs() < 1e-15);
+        assert!((displacement(&q, 2.0) - 3.0).abs() < 1e-15);
+        assert!((displacement(&q, 4.0) - 9.0).abs() < 1e-15);
+    }
+
+    /// Midpoint-rule integration of the profile's `at` agrees with the exact integral.
+    #[test]
+    fn displacement_matches_quadrature() {
+        let p = Profile::Table(vec![[0.0, 0.0], [0.3, 1.0], [0.7, -0.5], [1.0, 0.2]]);
+        let n = 100_000;
+        for t in [0.1, 0.5, 0.99, 1.5] {
+            let h = t / n as Real;
+            let q: Real = (0..n).map(|i| p.at((i as Real + 0.5) * h) * h).sum();
+            assert!((displacement(&p, t) - q).abs() < 1e-9, "t = {t}");
+        }
+    }
+}
