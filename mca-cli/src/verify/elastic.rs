@@ -9,7 +9,7 @@
 use super::CaseResult;
 use crate::build::{build, Built, SceneDim};
 use crate::runner::{self, RunOptions, RunReport};
-use crate::scene::Scene;
+use crate::scene::{Scene, SolverKind};
 use anyhow::{anyhow, Result};
 use mca_core::math::{D2, D3};
 use mca_core::switching::Never;
@@ -301,8 +301,13 @@ impl Case {
 
     /// Runs the case and compares.
     pub fn run(&self) -> Result<Vec<CaseResult>> {
-        let scene: Scene =
-            toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
+        self.run_text(&self.scene())
+    }
+
+    /// Runs the case on a scene text (the case's own, or a variant of it, e.g. with
+    /// another `[run] solver`) and compares.
+    pub fn run_text(&self, text: &str) -> Result<Vec<CaseResult>> {
+        let scene: Scene = toml::from_str(text).map_err(|e| anyhow!("case {}: {e}", self.name))?;
         let start = std::time::Instant::now();
         let (measured, automata) = match self.dim {
             2 => self.measure(&run_case::<D2>(&scene)?),
@@ -324,6 +329,7 @@ impl Case {
                 automata,
                 wall,
             ));
+            out.last_mut().expect("pushed").solver = scene.run.solver.name().into();
         }
         Ok(out)
     }
@@ -455,14 +461,22 @@ impl<V: mca_core::math::VectorSpace> GetY for V {
 
 fn run_case<D: SceneDim>(scene: &Scene) -> Result<(Built<D>, RunReport)> {
     let b = build::<D>(scene)?;
-    let model = LinearElastic::new(b.materials.clone())?;
-    let mut s = runner::solver(&b, model, Never)?;
     let opts = RunOptions {
         out: None,
         quiet: true,
         log_every: None,
         ..Default::default()
     };
+    if scene.run.solver == SolverKind::Static {
+        let steps = scene
+            .run
+            .load_steps
+            .unwrap_or(crate::static_run::LOAD_STEPS);
+        let report = crate::static_run::run(&b, &opts, steps)?;
+        return Ok((b, report));
+    }
+    let model = LinearElastic::new(b.materials.clone())?;
+    let mut s = runner::solver(&b, model, Never)?;
     let report = runner::run(&b, &mut s, scene.output.every, &opts)?;
     Ok((b, report))
 }

@@ -7,6 +7,7 @@
 
 mod elastic;
 mod plastic;
+mod static_cases;
 
 use anyhow::Result;
 use serde::Serialize;
@@ -87,6 +88,12 @@ pub fn dump_scenes(quick: bool, dir: &Path) -> Result<()> {
     for c in plastic::cases(quick) {
         std::fs::write(dir.join(format!("{}.toml", c.name)), c.scene())?;
     }
+    for c in static_cases::cases(quick) {
+        std::fs::write(
+            dir.join(format!("{}-static.toml", c.name)),
+            c.static_scene(),
+        )?;
+    }
     Ok(())
 }
 
@@ -101,6 +108,13 @@ pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
     }
     for case in plastic::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in static_cases::cases(quick) {
+        let name = format!("{}-static", case.name);
+        if filter.is_some_and(|f| !name.contains(f)) {
             continue;
         }
         out.extend(case.run()?);

@@ -1,0 +1,81 @@
+//! Static-solver verification cases: the uniaxial tension scenes of [`super::elastic`]
+//! (3D FCC, 2D hexagonal in plane strain and plane stress) solved by `solver = "static"`
+//! and by the damped explicit solver.
+//!
+//! Two kinds of rows per case: the static solution against the analytic constants
+//! (the tolerances of the elastic cases: 1 % on E, 2 % on nu, for the gauge section;
+//! report-only for the specimen-level apparent values), and the static solution against
+//! the explicit one of the same scene (`*_vs_explicit`: expected = explicit value,
+//! tolerance 0.1 %), both for the gauge-section and the apparent (specimen-level) E and
+//! nu. The explicit rows are listed too, with `"solver": "explicit"`.
+
+use super::elastic::{Case as ElasticCase, Load};
+use super::CaseResult;
+use anyhow::Result;
+
+/// Agreement required between the static and the damped explicit solution.
+const AGREEMENT: f64 = 1e-3;
+
+/// One static-vs-explicit case.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// Name (the elastic case's).
+    pub name: String,
+    elastic: ElasticCase,
+}
+
+/// The cases: the elastic uniaxial tension scenes of FCC and hex at the same sizes.
+pub fn cases(quick: bool) -> Vec<Case> {
+    super::elastic::cases(quick)
+        .into_iter()
+        .filter(|c| c.load == Load::Uniaxial(1.0) && (c.lattice == "fcc" || c.lattice == "hex"))
+        .map(|c| Case {
+            name: c.name.clone(),
+            elastic: c,
+        })
+        .collect()
+}
+
+impl Case {
+    /// The scene run by the static solver: the elastic case's with `solver = "static"`.
+    pub fn static_scene(&self) -> String {
+        self.elastic
+            .scene()
+            .replacen("[run]\n", "[run]\nsolver = \"static\"\n", 1)
+    }
+
+    /// Runs both solvers and compares.
+    pub fn run(&self) -> Result<Vec<CaseResult>> {
+        let name = format!("{}-static", self.name);
+        let mut stat = self.elastic.run_text(&self.static_scene())?;
+        let mut expl = self.elastic.run()?;
+        let mut out = Vec::new();
+        for r in &stat {
+            if r.solver != "static" {
+                anyhow::bail!("case {name}: the static scene ran the {} solver", r.solver);
+            }
+            let Some(e) = expl.iter().find(|e| e.quantity == r.quantity) else {
+                continue;
+            };
+            let mut c = CaseResult::new(
+                &name,
+                &r.dimension,
+                &r.lattice,
+                &format!("{}_vs_explicit", r.quantity),
+                e.measured,
+                r.measured,
+                Some(AGREEMENT),
+                r.automata,
+                r.wall_s + e.wall_s,
+            );
+            c.solver = "static".into();
+            out.push(c);
+        }
+        for r in stat.iter_mut().chain(expl.iter_mut()) {
+            r.name.clone_from(&name);
+        }
+        out.extend(stat);
+        out.extend(expl);
+        Ok(out)
+    }
+}
