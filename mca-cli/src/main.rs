@@ -12,6 +12,7 @@ mod scene_file;
 mod series;
 mod starter;
 mod state_codec;
+mod static_run;
 mod suggest;
 mod summary;
 mod verify;

@@ -9,6 +9,7 @@ mod elastic;
 mod figure;
 mod plastic;
 mod plastic_paths;
+mod static_cases;
 
 pub use figure::Figure;
 
@@ -100,6 +101,12 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for (name, text) in scenes.into_iter().filter(|(n, _)| keep(n)) {
         crate::atomic::write(&dir.join(format!("{name}.toml")), text.as_bytes())?;
     }
+    for c in static_cases::cases(quick) {
+        let name = format!("{}-static", c.name);
+        if keep(&name) {
+            crate::atomic::write(&dir.join(format!("{name}.toml")), c.static_scene().as_bytes())?;
+        }
+    }
     Ok(())
 }
 
@@ -118,6 +125,13 @@ pub fn cases(
     }
     for case in plastic::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run(figures)?);
+    }
+    for case in static_cases::cases(quick) {
+        let name = format!("{}-static", case.name);
+        if filter.is_some_and(|f| !name.contains(f)) {
             continue;
         }
         out.extend(case.run(figures)?);

@@ -112,6 +112,10 @@
 //! assert!((sol.stresses.pivot[0] - expected / 4.0).abs() < 1e-9 * expected);
 //! ```
 
+// Degree-of-freedom loops index several parallel arrays at once; index loops read
+// closer to the formulas than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 mod eigen;
 mod model;
 mod sparse;
@@ -120,7 +124,7 @@ mod static_solve;
 pub use eigen::{largest_eigenvalue, CriticalTimeStep, EigenEstimate, LanczosOptions};
 pub use model::{AutomatonStresses, LinearModel, LinearPair, PairForces, Tangent};
 pub use sparse::{FactorKind, Factorization, SparseMatrix};
-pub use static_solve::{Constraint, Load, SolveReport, StaticSolution};
+pub use static_solve::{Constraint, Load, SolveReport, StaticProblem, StaticSolution};
 
 #[cfg(test)]
 mod tests;
