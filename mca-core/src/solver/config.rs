@@ -63,6 +63,8 @@ pub struct SolverConfig {
     pub couple_factors: [Real; 2],
     /// Check for non-finite values every this many steps (0: never).
     pub check_every: u64,
+    /// Coulomb friction of unlinked contacts (used only with a switching criterion).
+    pub friction: super::contact::Friction,
 }
 
 impl SolverConfig {
@@ -75,6 +77,7 @@ impl SolverConfig {
             damping: Damping::default(),
             couple_factors: [1.0, 1.0],
             check_every: 100,
+            friction: super::contact::Friction::default(),
         }
     }
 }

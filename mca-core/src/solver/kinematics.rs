@@ -39,7 +39,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             p.tau[k] = tau;
             p.couple[k] = D::twirl_ang(&D::tilt_ang(&p.couple[k], &n_old, &n), &n, twirl);
             let mut dr = r - r_old;
-            if S::ACTIVE && p.state[k] == pair_state::UNLINKED {
+            if S::ACTIVE && p.state[k] != pair_state::LINKED {
                 // Gap memory (formulation 9.1): only the closing part of dr loads.
                 if p.gap[k] > 0.0 {
                     let g = p.gap[k] + dr;

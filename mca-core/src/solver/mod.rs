@@ -12,18 +12,21 @@
 mod boundary;
 mod checkpoint;
 mod config;
+mod contact;
 mod gather;
 mod integrate;
 mod kinematics;
 mod mean_stress;
 mod plastic;
 mod state;
+mod switch;
 mod timers;
 mod update;
 
 pub use boundary::{ForceBc, Profile, VelocityBc};
 pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
 pub use config::{Damping, MeanStressScheme, SolverConfig};
+pub use contact::Friction;
 pub use state::{pair_state, Automata, Incidence, Pairs};
 pub use timers::Timers;
 
@@ -89,6 +92,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
     external_force: Vec<D::Vector>,
+    // Pairs switching this step (scratch of the switching pass).
+    switch_list: Vec<u32>,
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -191,6 +196,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
+            switch_list: Vec::new(),
         })
     }
 
@@ -299,6 +305,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             self.gather_stress();
             self.plastic_correction();
             timers::lap(&mut t, &mut self.timers.plastic);
+        }
+        if S::ACTIVE {
+            self.contact_law();
+            self.switch_pairs();
+            timers::lap(&mut t, &mut self.timers.pair_update);
         }
         self.gather();
         timers::lap(&mut t, &mut self.timers.gather);
@@ -432,11 +443,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 
     /// Total energy balance `kinetic + pair work + dissipation - external work`, J;
-    /// constant for a correct run (formulation 11.4).
+    /// constant for a correct run (formulation 11.4). Dissipation is damping,
+    /// fracture and friction.
     pub fn energy_balance(&self) -> Real {
-        self.kinetic_energy() + self.energy.pair_work + self.energy.damping - self.energy.external
+        let e = &self.energy;
+        self.kinetic_energy() + e.pair_work + e.damping + e.fracture + e.friction - e.external
     }
 }
 
+#[cfg(test)]
+mod switch_tests;
 #[cfg(test)]
 mod tests;

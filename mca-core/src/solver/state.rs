@@ -54,8 +54,10 @@ pub struct Automata<D: Dim, St> {
 pub mod pair_state {
     /// Bonded: full law in tension and compression.
     pub const LINKED: u8 = 0;
-    /// Unlinked: compression only with friction, or open.
+    /// Unlinked: compression only with friction (sticking), or open.
     pub const UNLINKED: u8 = 1;
+    /// Unlinked, closed and slipping at the kinetic friction limit.
+    pub const SLIDING: u8 = 2;
 }
 
 /// Per-pair state, one record per pair (`i < j`), so Newton's third law is structural.
