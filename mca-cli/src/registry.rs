@@ -5,12 +5,16 @@ use crate::build::{build, Built, SceneDim};
 use crate::estimate::{self, Estimate};
 use crate::runner::{self, RunOptions, RunReport};
 use crate::scene::Scene;
+use crate::scene::{CriterionConfig, FractureConfig};
 use crate::state_codec::StateCodec;
 use anyhow::{bail, Result};
 use mca_core::math::{Dim, D2, D3};
 use mca_core::response::ResponseFunction;
 use mca_core::solver::Solver;
 use mca_core::switching::{Never, SwitchingCriterion};
+use mca_models::fracture::{
+    Bonding, Breakable, DruckerPrager, MaxNormalStress, MohrCoulomb, Plane,
+};
 use mca_models::plastic::{PerfectlyPlastic, PlasticMaterial, VonMisesWilkins};
 use mca_models::LinearElastic;
 
@@ -106,16 +110,131 @@ where
     })
 }
 
+fn finish<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+    b: &Built<D>,
+    response: R,
+    criterion: S,
+    model: &str,
+    what: &Job,
+) -> Result<(SceneInfo, Outcome)>
+where
+    R::State: StateCodec,
+{
+    let mut s = runner::solver(b, response, criterion)?;
+    let out = job(b, &mut s, what)?;
+    Ok((info(b, model), out))
+}
+
+fn with_bonding<D: Dim, R: ResponseFunction<D>, C: SwitchingCriterion<D>>(
+    f: &FractureConfig,
+    b: &Built<D>,
+    response: R,
+    criterion: C,
+    model: &str,
+    what: &Job,
+) -> Result<(SceneInfo, Outcome)>
+where
+    R::State: StateCodec,
+{
+    let mask = breakable_mask(f, &b.material_names)?;
+    match &f.bonding {
+        None => finish(b, response, Breakable::new(criterion, mask), model, what),
+        Some(bc) => {
+            let c = Bonding::new(criterion, bc.stress, bc.steps)
+                .map_err(|e| anyhow::anyhow!("in [fracture.bonding]: {e}"))?;
+            let c = Breakable::new(c, mask);
+            finish(b, response, c, &format!("{model}, bonding"), what)
+        }
+    }
+}
+
+/// Which materials of the table can break, from `[fracture] materials`.
+pub fn breakable_mask(f: &FractureConfig, names: &[String]) -> Result<Vec<bool>> {
+    let Some(list) = &f.materials else {
+        return Ok(vec![true; names.len()]);
+    };
+    let mut mask = vec![false; names.len()];
+    for m in list {
+        let Some(k) = names.iter().position(|n| n == m) else {
+            bail!(
+                "fracture.materials names `{m}`, which is not a [[material]] (defined: {})",
+                names.join(", ")
+            );
+        };
+        mask[k] = true;
+    }
+    Ok(mask)
+}
+
+/// The Mohr-Coulomb plane of a scene's `plane` key.
+pub fn mc_plane(plane: Option<&str>) -> Result<Plane> {
+    match plane.unwrap_or("face") {
+        "face" => Ok(Plane::Face),
+        "tensor" => Ok(Plane::Tensor),
+        other => bail!("fracture.criterion.plane = \"{other}\"; use \"face\" or \"tensor\""),
+    }
+}
+
+fn with_criterion<D: Dim, R: ResponseFunction<D>>(
+    scene: &Scene,
+    b: &Built<D>,
+    response: R,
+    model: &str,
+    what: &Job,
+) -> Result<(SceneInfo, Outcome)>
+where
+    R::State: StateCodec,
+{
+    let Some(f) = &scene.fracture else {
+        return finish(b, response, Never, model, what);
+    };
+    let bad = |e: mca_core::Error| anyhow::anyhow!("in [fracture] criterion: {e}");
+    match &f.criterion {
+        CriterionConfig::MaxNormalStress { tensile_strength } => {
+            let c = MaxNormalStress::new(*tensile_strength).map_err(bad)?;
+            with_bonding(
+                f,
+                b,
+                response,
+                c,
+                &format!("{model}, max-normal-stress"),
+                what,
+            )
+        }
+        CriterionConfig::MohrCoulomb {
+            cohesion,
+            friction_angle,
+            tension_cutoff,
+            plane,
+        } => {
+            let plane = mc_plane(plane.as_deref())?;
+            let c = MohrCoulomb::new(*cohesion, *friction_angle, *tension_cutoff, plane)
+                .map_err(bad)?;
+            with_bonding(f, b, response, c, &format!("{model}, mohr-coulomb"), what)
+        }
+        CriterionConfig::DruckerPrager {
+            compressive_strength,
+            strength_ratio,
+        } => {
+            let c = DruckerPrager::new(*compressive_strength, *strength_ratio).map_err(bad)?;
+            with_bonding(f, b, response, c, &format!("{model}, drucker-prager"), what)
+        }
+    }
+}
+
 fn run_dim<D: SceneDim>(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome)> {
-    let b = build::<D>(scene)?;
+    let mut b = build::<D>(scene)?;
+    if let Some(fr) = scene.fracture.as_ref().and_then(|f| f.friction) {
+        fr.validate()
+            .map_err(|e| anyhow::anyhow!("in [fracture] friction: {e}"))?;
+        b.config.friction = fr;
+    }
     if b.hardening.iter().any(Option::is_some) {
-        let mut s = runner::solver(&b, plastic_model(&b)?, Never)?;
-        let out = job(&b, &mut s, what)?;
-        Ok((info(&b, "elastic-plastic"), out))
+        let r = plastic_model(&b)?;
+        with_criterion(scene, &b, r, "elastic-plastic", what)
     } else {
-        let mut s = runner::solver(&b, LinearElastic::new(b.materials.clone())?, Never)?;
-        let out = job(&b, &mut s, what)?;
-        Ok((info(&b, "elastic"), out))
+        let r = LinearElastic::new(b.materials.clone())?;
+        with_criterion(scene, &b, r, "elastic", what)
     }
 }
 

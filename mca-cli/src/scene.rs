@@ -39,6 +39,74 @@ pub struct Scene {
     /// Derived measurements written to the CSV series.
     #[serde(default, rename = "measure")]
     pub measures: Vec<MeasureConfig>,
+    /// Pair switching (fracture, unlinked contacts, bonding). Without it no pair ever
+    /// switches and the solver compiles no switching code.
+    #[serde(default)]
+    pub fracture: Option<FractureConfig>,
+}
+
+/// `[fracture]`: the switching criterion, the friction of unlinked contacts and
+/// optional re-bonding.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FractureConfig {
+    /// When a linked pair breaks.
+    pub criterion: CriterionConfig,
+    /// Coulomb friction of unlinked contacts (default `mu_s = mu_k = 0.5`).
+    #[serde(default)]
+    pub friction: Option<mca_core::solver::Friction>,
+    /// Re-bonding of closed, compressed unlinked pairs (off without this table).
+    #[serde(default)]
+    pub bonding: Option<BondingConfig>,
+    /// Names of the materials whose pairs can break (default: all); a pair touching
+    /// any other material never breaks (grips, platens).
+    #[serde(default)]
+    pub materials: Option<Vec<String>>,
+}
+
+/// A fracture criterion, tagged by `kind`. Stresses in Pa, tension positive.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum CriterionConfig {
+    /// Largest principal pair stress reaches `tensile_strength`.
+    MaxNormalStress {
+        /// Uniaxial tensile strength, Pa.
+        tensile_strength: f64,
+    },
+    /// Mohr-Coulomb with cohesion (Pa), friction angle (degrees) and an optional
+    /// tension cut-off (Pa), on the pair's face (`plane = "face"`, default) or on the
+    /// pair stress tensor (`plane = "tensor"`).
+    MohrCoulomb {
+        /// Cohesion, Pa.
+        cohesion: f64,
+        /// Friction angle, degrees.
+        friction_angle: f64,
+        /// Tension cut-off, Pa.
+        #[serde(default)]
+        tension_cutoff: Option<f64>,
+        /// `face` or `tensor`.
+        #[serde(default)]
+        plane: Option<String>,
+    },
+    /// Drucker-Prager on the pair stress tensor: uniaxial compressive strength (Pa)
+    /// and the compression/tension strength ratio (>= 1).
+    DruckerPrager {
+        /// Uniaxial compressive strength, Pa.
+        compressive_strength: f64,
+        /// `sigma_c / sigma_t`.
+        strength_ratio: f64,
+    },
+}
+
+/// `[fracture.bonding]`: a closed unlinked pair compressed by at least `stress` (Pa)
+/// for `steps` consecutive steps becomes linked again.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BondingConfig {
+    /// Compressive normal stress, Pa (> 0).
+    pub stress: f64,
+    /// Consecutive closed steps (>= 1).
+    pub steps: u32,
 }
 
 /// `[scene]`.

@@ -42,6 +42,9 @@ pub fn columns<D: Dim>(built: &Built<D>) -> Vec<String> {
     }
     c.push("pivot_sweeps".into());
     c.push("max_von_mises".into());
+    c.push("broken_pairs".into());
+    c.push("fracture_work".into());
+    c.push("friction_work".into());
     for m in &built.measures {
         c.push(match m {
             Measure::Strain { name, .. }
@@ -82,6 +85,9 @@ pub fn row<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         .map(|t| t.von_mises())
         .fold(0.0, Real::max);
     out.push(vm);
+    out.push(s.broken_pairs() as Real);
+    out.push(s.energy.fracture);
+    out.push(s.energy.friction);
     for m in &built.measures {
         out.push(match m {
             Measure::Strain {

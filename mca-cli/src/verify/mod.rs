@@ -6,6 +6,7 @@
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
 mod elastic;
+mod fracture;
 mod plastic;
 
 use anyhow::Result;
@@ -87,6 +88,9 @@ pub fn dump_scenes(quick: bool, dir: &Path) -> Result<()> {
     for c in plastic::cases(quick) {
         std::fs::write(dir.join(format!("{}.toml", c.name)), c.scene())?;
     }
+    for c in fracture::cases(quick) {
+        std::fs::write(dir.join(format!("{}.toml", c.name)), c.scene())?;
+    }
     Ok(())
 }
 
@@ -100,6 +104,12 @@ pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
         out.extend(case.run()?);
     }
     for case in plastic::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in fracture::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }

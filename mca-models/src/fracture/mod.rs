@@ -6,7 +6,8 @@
 //!   the pair stress tensor (F3), with an optional tension cut-off;
 //! * [`DruckerPrager`]: on the pair stress tensor (F1), parametrised by the
 //!   compressive strength and the compression/tension strength ratio;
-//! * [`Bonding`]: adds re-bonding of closed, compressed unlinked pairs to any of them.
+//! * [`Bonding`]: adds re-bonding of closed, compressed unlinked pairs to any of them;
+//! * [`Breakable`]: restricts fracture to pairs of some materials.
 //!
 //! Tensor criteria use the pair stress `Sigma_ij = (sym sigma_i + sym sigma_j) / 2` of
 //! the two automata (formulation 8.2), with the 3D invariants of the stress mode
@@ -16,11 +17,13 @@ mod bonding;
 mod drucker_prager;
 mod max_normal;
 mod mohr_coulomb;
+mod region;
 
 pub use bonding::Bonding;
 pub use drucker_prager::DruckerPrager;
 pub use max_normal::MaxNormalStress;
 pub use mohr_coulomb::{MohrCoulomb, Plane};
+pub use region::Breakable;
 
 use mca_core::error::Error;
 use mca_core::math::{Dim, Real, Sym3, SymTensor};
