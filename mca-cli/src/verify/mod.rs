@@ -7,6 +7,7 @@
 
 mod elastic;
 mod figure;
+mod fracture;
 mod plastic;
 mod plastic_paths;
 mod static_cases;
@@ -107,6 +108,9 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
             crate::atomic::write(&dir.join(format!("{name}.toml")), c.static_scene().as_bytes())?;
         }
     }
+    for c in fracture::cases(quick).iter().filter(|c| keep(&c.name)) {
+        crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
+    }
     Ok(())
 }
 
@@ -135,6 +139,12 @@ pub fn cases(
             continue;
         }
         out.extend(case.run(figures)?);
+    }
+    for case in fracture::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
     }
     Ok(out)
 }

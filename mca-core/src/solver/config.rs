@@ -76,6 +76,8 @@ pub struct SolverConfig {
     pub check_every: u64,
     /// Limits of the blow-up watch.
     pub watch: super::WatchLimits,
+    /// Coulomb friction of unlinked contacts (used only with a switching criterion).
+    pub friction: super::contact::Friction,
 }
 
 impl SolverConfig {
@@ -89,6 +91,7 @@ impl SolverConfig {
             couple_factors: [1.0, 1.0],
             check_every: 100,
             watch: super::WatchLimits::default(),
+            friction: super::contact::Friction::default(),
         }
     }
 }

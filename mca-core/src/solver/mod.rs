@@ -12,6 +12,7 @@
 mod boundary;
 mod checkpoint;
 mod config;
+mod contact;
 mod gather;
 mod integrate;
 mod kinematics;
@@ -19,6 +20,7 @@ mod mean_stress;
 mod plastic;
 mod stability;
 mod state;
+mod switch;
 mod timers;
 mod update;
 mod watch;
@@ -29,6 +31,7 @@ pub use config::{Damping, MeanStressScheme, SolverConfig};
 pub use stability::{
     critical_time_step, estimate_from, estimate_stable_step, CriticalStep, StepEstimate, MAX_DOFS,
 };
+pub use contact::Friction;
 pub use state::{pair_state, Automata, Incidence, Pairs};
 pub use timers::Timers;
 pub use watch::{WatchLimits, WatchReference};
@@ -97,6 +100,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     external_force: Vec<D::Vector>,
     /// Energy reference of the blow-up watch (set at the first step).
     pub watch_reference: Option<WatchReference>,
+    // Pairs switching this step (scratch of the switching pass).
+    switch_list: Vec<u32>,
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -200,6 +205,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
             watch_reference: None,
+            switch_list: Vec::new(),
         })
     }
 
@@ -311,6 +317,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             self.gather_stress();
             self.plastic_correction();
             timers::lap(&mut t, &mut self.timers.plastic);
+        }
+        if S::ACTIVE {
+            self.contact_law();
+            self.switch_pairs();
+            timers::lap(&mut t, &mut self.timers.pair_update);
         }
         self.gather();
         timers::lap(&mut t, &mut self.timers.gather);
@@ -428,11 +439,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 
     /// Total energy balance `kinetic + pair work + dissipation - external work`, J;
-    /// constant for a correct run (formulation 11.4).
+    /// constant for a correct run (formulation 11.4). Dissipation is damping,
+    /// fracture and friction.
     pub fn energy_balance(&self) -> Real {
-        self.kinetic_energy() + self.energy.pair_work + self.energy.damping - self.energy.external
+        let e = &self.energy;
+        self.kinetic_energy() + e.pair_work + e.damping + e.fracture + e.friction - e.external
     }
 }
 
+#[cfg(test)]
+mod switch_tests;
 #[cfg(test)]
 mod tests;
