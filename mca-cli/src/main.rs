@@ -1,6 +1,7 @@
 //! `mca`: the Movable Cellular Automata command-line program.
 
 mod atomic;
+mod bench;
 mod build;
 mod checkpoint;
 mod estimate;
@@ -61,6 +62,19 @@ enum Command {
         /// Write each case's scene file into this folder instead of running.
         #[arg(long)]
         dump_scenes: Option<PathBuf>,
+    },
+    /// Measure step throughput (automaton-steps/s), memory per automaton and the time
+    /// per phase on benchmark specimens.
+    Bench {
+        /// Sizes up to 1e5 automata and fewer steps.
+        #[arg(long)]
+        quick: bool,
+        /// Write the results as JSON to this file (no file, or `-`: to standard output).
+        #[arg(long, num_args = 0..=1, default_missing_value = "-")]
+        json: Option<PathBuf>,
+        /// Worker threads (default: 1, then 2 when the machine has two).
+        #[arg(long)]
+        threads: Option<usize>,
     },
 }
 
@@ -148,5 +162,10 @@ fn dispatch(cmd: Command) -> Result<()> {
             Some(dir) => verify::dump_scenes(quick, &dir),
             None => verify::main(quick, json.as_deref(), filter.as_deref()),
         },
+        Command::Bench {
+            quick,
+            json,
+            threads,
+        } => bench::main(quick, json.as_deref(), threads),
     }
 }

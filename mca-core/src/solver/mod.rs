@@ -16,6 +16,7 @@ mod gather;
 mod integrate;
 mod kinematics;
 mod mean_stress;
+mod memory;
 mod plastic;
 mod state;
 mod timers;

@@ -1,0 +1,338 @@
+//! `mca bench`: step throughput of the explicit solver by model, lattice, size and
+//! thread count, with the memory per automaton and where a step's time goes.
+//!
+//! Every run is a uniaxial tension block of aluminium (E = 70 GPa, nu = 0.3), bottom
+//! face held and top face pulled at a constant speed, with the scene defaults (converged
+//! mean stress, tol 1e-4). The `plastic` runs use a yield stress of 20 MPa with linear
+//! hardening, so the loaded end yields within the first steps of the run; `plastic-inf`
+//! runs the elastic-plastic model with a yield stress no state reaches, and shows what
+//! the elastic path would pay if it ran the plastic code.
+
+use crate::build::{build, Built, SceneDim};
+use crate::registry::plastic_model;
+use crate::runner;
+use crate::scene::Scene;
+use anyhow::{anyhow, Result};
+use mca_core::math::{Dim, D2, D3};
+use mca_core::response::ResponseFunction;
+use mca_core::solver::{Solver, Timers};
+use mca_core::switching::{Never, SwitchingCriterion};
+use mca_models::LinearElastic;
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+/// Automaton size of every bench specimen, m.
+const SPACING: f64 = 1e-3;
+
+/// One measured run; field names are the `mca bench --json` contract.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchRun {
+    /// `elastic`, `plastic` or `plastic-inf`.
+    pub model: String,
+    /// `3d`, `2d-plane-strain` (as in `mca verify`).
+    pub dimension: String,
+    /// Lattice name.
+    pub lattice: String,
+    /// Automata.
+    pub automata: usize,
+    /// Pairs.
+    pub pairs: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Steps timed (after the warm-up).
+    pub steps: u64,
+    /// Wall time of the timed steps, s.
+    pub wall_s: f64,
+    /// Automaton-steps per second.
+    pub automaton_steps_per_s: f64,
+    /// Heap bytes of the solver (all automaton and pair state, incidence, scratch) per
+    /// automaton, from the capacities of its arrays.
+    pub bytes_per_automaton: f64,
+    /// Wall time per automaton-step, ns.
+    pub ns_per_automaton_step: f64,
+    /// Mean pivot sweeps per step.
+    pub sweeps_per_step: f64,
+    /// Mean-stress scheme.
+    pub mean_stress: String,
+    /// Time per phase of the timed steps, s.
+    pub phases: Vec<(String, f64)>,
+}
+
+/// The bench report.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchReport {
+    /// Machine description.
+    pub machine: String,
+    /// Runs in order.
+    pub runs: Vec<BenchRun>,
+}
+
+/// A run to make.
+#[derive(Clone, Copy, Debug)]
+struct Spec {
+    model: Model,
+    dim: u8,
+    /// Target number of automata.
+    target: usize,
+    threads: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Model {
+    Elastic,
+    Plastic,
+    PlasticInf,
+}
+
+impl Model {
+    fn name(self) -> &'static str {
+        match self {
+            Model::Elastic => "elastic",
+            Model::Plastic => "plastic",
+            Model::PlasticInf => "plastic-inf",
+        }
+    }
+}
+
+/// The scene of a run: a block of about `target` automata.
+fn scene(spec: &Spec) -> Result<Scene> {
+    let plastic = if spec.model == Model::Plastic {
+        "yield_stress = 20e6\nhardening = { kind = \"linear\", slope = 1e9, slope_kind = \"plastic\" }\n"
+    } else {
+        ""
+    };
+    let (header, lattice, shape, free) = if spec.dim == 3 {
+        // FCC: sqrt(2) automata per d^3.
+        let l = (spec.target as f64 / 2f64.sqrt()).cbrt().round() * SPACING;
+        (
+            "dimension = 3",
+            "fcc",
+            format!("{{ type = \"box\", lo = [0.0, 0.0, 0.0], hi = [{l:e}, {l:e}, {l:e}] }}"),
+            ["\"free\", 0.0, \"free\"", "\"free\", 1.0, \"free\""],
+        )
+    } else {
+        // Hexagonal: 2 / sqrt(3) automata per d^2.
+        let l = (spec.target as f64 * 3f64.sqrt() / 2.0).sqrt().round() * SPACING;
+        (
+            "dimension = 2\nmode = \"plane-strain\"",
+            "hex",
+            format!("{{ type = \"box\", lo = [0.0, 0.0], hi = [{l:e}, {l:e}] }}"),
+            ["\"free\", 0.0", "\"free\", 1.0"],
+        )
+    };
+    let text = format!(
+        "[scene]\nname = \"bench\"\n{header}\n\n\
+         [[material]]\nname = \"al\"\nyoung = 70e9\npoisson = 0.3\ndensity = 2700.0\n{plastic}\n\
+         [lattice]\nkind = \"{lattice}\"\nspacing = {SPACING:e}\n\n\
+         [specimen]\nshape = {shape}\n\n\
+         [[group]]\nname = \"bottom\"\nside = \"y-min\"\n\n[[group]]\nname = \"top\"\nside = \"y-max\"\n\n\
+         [[boundary]]\ngroup = \"bottom\"\nvelocity = [{}]\n\n\
+         [[boundary]]\ngroup = \"top\"\nvelocity = [{}]\n\n\
+         [run]\nsteps = 1000\n",
+        free[0], free[1]
+    );
+    toml::from_str(&text).map_err(|e| anyhow!("bench scene: {e}"))
+}
+
+/// Steps of a run: about `work` automaton-steps, at least 5.
+fn steps_for(automata: usize, work: f64) -> u64 {
+    ((work / automata as f64).round() as u64).max(5)
+}
+
+fn time<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+    b: &Built<D>,
+    response: R,
+    criterion: S,
+    spec: &Spec,
+    work: f64,
+) -> Result<BenchRun> {
+    let mut s: Solver<D, R, S> = runner::solver(b, response, criterion)?;
+    let n = s.automata.owned;
+    let steps = steps_for(n, work);
+    let warm = (steps / 10).clamp(2, 20);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(spec.threads)
+        .build()?;
+    let (wall, timers) = pool.install(|| -> Result<(f64, Timers)> {
+        s.run(warm)?;
+        s.timers = Timers::default();
+        let start = Instant::now();
+        s.run(steps)?;
+        Ok((start.elapsed().as_secs_f64(), s.timers))
+    })?;
+    let rate = n as f64 * steps as f64 / wall.max(1e-12);
+    Ok(BenchRun {
+        model: spec.model.name().into(),
+        dimension: b.config.mode.name().into(),
+        lattice: b.packing.lattice.clone(),
+        automata: n,
+        pairs: s.pairs.len(),
+        threads: spec.threads,
+        steps,
+        wall_s: wall,
+        automaton_steps_per_s: rate,
+        bytes_per_automaton: s.heap_bytes() as f64 / n as f64,
+        ns_per_automaton_step: 1e9 / rate,
+        sweeps_per_step: timers.sweeps as f64 / timers.steps.max(1) as f64,
+        mean_stress: format!("{:?}", b.config.mean_stress),
+        phases: timers
+            .rows()
+            .iter()
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect(),
+    })
+}
+
+fn run_dim<D: SceneDim>(spec: &Spec, work: f64) -> Result<BenchRun> {
+    let b = build::<D>(&scene(spec)?)?;
+    match spec.model {
+        Model::Elastic => time(
+            &b,
+            LinearElastic::new(b.materials.clone())?,
+            Never,
+            spec,
+            work,
+        ),
+        Model::Plastic | Model::PlasticInf => time(&b, plastic_model(&b)?, Never, spec, work),
+    }
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    format!("{cpu}, {cores} hardware threads")
+}
+
+/// The runs of the quick or the full bench.
+fn specs(quick: bool, threads: &[usize]) -> Vec<Spec> {
+    let sizes3: &[usize] = if quick {
+        &[1_000, 10_000, 100_000]
+    } else {
+        &[1_000, 10_000, 100_000, 1_000_000]
+    };
+    let mut v = Vec::new();
+    for &model in &[Model::Elastic, Model::Plastic] {
+        for &target in sizes3 {
+            for &t in threads {
+                v.push(Spec {
+                    model,
+                    dim: 3,
+                    target,
+                    threads: t,
+                });
+            }
+        }
+    }
+    // What the elastic path would pay for the plastic code.
+    v.push(Spec {
+        model: Model::PlasticInf,
+        dim: 3,
+        target: 100_000,
+        threads: 1,
+    });
+    for &model in &[Model::Elastic, Model::Plastic] {
+        for &t in threads {
+            v.push(Spec {
+                model,
+                dim: 2,
+                target: 100_000,
+                threads: t,
+            });
+        }
+    }
+    v
+}
+
+/// Runs the bench and prints a table; writes JSON to `json` when given.
+pub fn main(quick: bool, json: Option<&Path>, threads: Option<usize>) -> Result<()> {
+    let threads: Vec<usize> = match threads {
+        Some(t) => vec![t.max(1)],
+        None => {
+            let max = std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1);
+            if max >= 2 {
+                vec![1, 2]
+            } else {
+                vec![1]
+            }
+        }
+    };
+    let work = if quick { 2e6 } else { 1e7 };
+    let machine = machine();
+    // With the JSON on standard output, the table goes to standard error.
+    let json_stdout = json.is_some_and(|p| p.as_os_str() == "-");
+    let say = |line: String| {
+        if json_stdout {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
+    say(format!("mca bench on {machine}"));
+    say(format!(
+        "{:<12} {:<16} {:<5} {:>9} {:>3} {:>6} {:>8} {:>11} {:>8} {:>7} {:>6}",
+        "model",
+        "dimension",
+        "lat",
+        "automata",
+        "thr",
+        "steps",
+        "wall s",
+        "aut-steps/s",
+        "ns/a-s",
+        "B/aut",
+        "sweeps"
+    ));
+    let mut runs = Vec::new();
+    for spec in specs(quick, &threads) {
+        let r = match spec.dim {
+            2 => run_dim::<D2>(&spec, work)?,
+            _ => run_dim::<D3>(&spec, work)?,
+        };
+        say(format!(
+            "{:<12} {:<16} {:<5} {:>9} {:>3} {:>6} {:>8.3} {:>11.3e} {:>8.1} {:>7.0} {:>6.2}",
+            r.model,
+            r.dimension,
+            r.lattice,
+            r.automata,
+            r.threads,
+            r.steps,
+            r.wall_s,
+            r.automaton_steps_per_s,
+            r.ns_per_automaton_step,
+            r.bytes_per_automaton,
+            r.sweeps_per_step
+        ));
+        let total: f64 = r.phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
+        let line: Vec<String> = r
+            .phases
+            .iter()
+            .filter(|p| p.1 > 0.0)
+            .map(|(k, v)| format!("{k} {:.0}%", 100.0 * v / total))
+            .collect();
+        say(format!("    {}", line.join(", ")));
+        runs.push(r);
+    }
+    let report = BenchReport { machine, runs };
+    match json {
+        Some(_) if json_stdout => println!("{}", serde_json::to_string_pretty(&report)?),
+        Some(path) => {
+            crate::atomic::write(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+            say(format!("wrote {}", path.display()));
+        }
+        None => {}
+    }
+    Ok(())
+}
