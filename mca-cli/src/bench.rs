@@ -255,7 +255,12 @@ fn specs(quick: bool, threads: &[usize]) -> Vec<Spec> {
 }
 
 /// Runs the bench and prints a table; writes JSON to `json` when given.
-pub fn main(quick: bool, json: Option<&Path>, threads: Option<usize>) -> Result<()> {
+pub fn main(
+    quick: bool,
+    json: Option<&Path>,
+    threads: Option<usize>,
+    filter: Option<&str>,
+) -> Result<()> {
     let threads: Vec<usize> = match threads {
         Some(t) => vec![t.max(1)],
         None => {
@@ -297,6 +302,15 @@ pub fn main(quick: bool, json: Option<&Path>, threads: Option<usize>) -> Result<
     ));
     let mut runs = Vec::new();
     for spec in specs(quick, &threads) {
+        let label = format!(
+            "{}/{}/{}",
+            spec.model.name(),
+            if spec.dim == 3 { "3d" } else { "2d" },
+            spec.target
+        );
+        if filter.is_some_and(|f| !label.contains(f)) {
+            continue;
+        }
         let r = match spec.dim {
             2 => run_dim::<D2>(&spec, work)?,
             _ => run_dim::<D3>(&spec, work)?,

@@ -42,6 +42,9 @@ enum Command {
         /// Log line interval in steps (when stderr is not a terminal).
         #[arg(long)]
         log_every: Option<u64>,
+        /// Worker threads (overrides `[run] threads` and `RAYON_NUM_THREADS`).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Validate a scene and print its counts and time step without running it.
     Check {
@@ -75,6 +78,9 @@ enum Command {
         /// Worker threads (default: 1, then 2 when the machine has two).
         #[arg(long)]
         threads: Option<usize>,
+        /// Only runs whose `model/dimension/target size` contains this (e.g. `elastic/3d`).
+        #[arg(long)]
+        filter: Option<String>,
     },
 }
 
@@ -99,8 +105,10 @@ fn dispatch(cmd: Command) -> Result<()> {
             out,
             quiet,
             log_every,
+            threads,
         } => {
             let sc = read_scene(&scene)?;
+            let threads = threads.or(sc.run.threads);
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(
                     scene
@@ -115,7 +123,13 @@ fn dispatch(cmd: Command) -> Result<()> {
                 log_every,
                 ..Default::default()
             };
-            let (info, report) = registry::run(&sc, &opts)?;
+            let (info, report) = match threads {
+                Some(t) => rayon::ThreadPoolBuilder::new()
+                    .num_threads(t.max(1))
+                    .build()?
+                    .install(|| registry::run(&sc, &opts))?,
+                None => registry::run(&sc, &opts)?,
+            };
             let summary = serde_json::json!({
                 "scene": sc,
                 "info": info,
@@ -166,6 +180,7 @@ fn dispatch(cmd: Command) -> Result<()> {
             quick,
             json,
             threads,
-        } => bench::main(quick, json.as_deref(), threads),
+            filter,
+        } => bench::main(quick, json.as_deref(), threads, filter.as_deref()),
     }
 }

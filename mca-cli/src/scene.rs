@@ -304,6 +304,10 @@ pub struct RunConfig {
     /// Damping.
     #[serde(default)]
     pub damping: mca_core::solver::Damping,
+    /// Worker threads of the step loop (default: `RAYON_NUM_THREADS`, else all cores;
+    /// `mca run --threads` overrides). Results do not depend on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threads: Option<usize>,
 }
 
 fn auto() -> TimeStepConfig {

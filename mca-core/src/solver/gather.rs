@@ -1,84 +1,137 @@
 //! Step 8: forces, torques (formulation 7.1) and average stresses (5.1) gathered per
-//! automaton through the incidence, so each automaton writes only its own entries.
+//! automaton through the incidence, so each automaton writes only its own entries and
+//! the pass runs in parallel over automata with results independent of the thread
+//! count.
 
+use super::par::CHUNK;
+use super::state::{Incidence, Pairs};
 use super::Solver;
 use crate::material::StressMode;
 use crate::math::{Dim, Real, SymTensor, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
+use rayon::prelude::*;
+
+/// What one automaton gathers: average stress (symmetric part, axial vector of the skew
+/// part, pivot) and, when `FORCES`, the internal force and torque.
+struct Gathered<D: Dim> {
+    stress: D::Sym,
+    skew: D::AngVector,
+    pivot: Real,
+    force: D::Vector,
+    torque: D::AngVector,
+}
+
+/// Gathers automaton `a` of volume `volume` (m^3); `sigma_zz` is its out-of-plane stress
+/// in plane strain (Pa). One pass over its incidence entries.
+#[inline(always)]
+fn gather_one<D: Dim, const FORCES: bool>(
+    a: usize,
+    volume: Real,
+    sigma_zz: Real,
+    mode: StressMode,
+    p: &Pairs<D>,
+    inc: &Incidence,
+) -> Gathered<D> {
+    let mut s = D::Sym::default();
+    let mut skew = D::AngVector::zero();
+    let mut f = D::Vector::zero();
+    let mut t = D::AngVector::zero();
+    let inv = 1.0 / volume;
+    for &e in inc.of(a) {
+        let k = (e >> 1) as usize;
+        if !p.active[k] {
+            continue;
+        }
+        let side = (e & 1) as usize;
+        let n = p.normal[k];
+        let sigma = p.sigma[k];
+        let tau = p.tau[k];
+        let fs = n * sigma + tau;
+        let wgt = p.area[k] * p.q0[k][side] * inv;
+        s += D::sym_dyad(&n, &fs) * wgt;
+        skew -= D::cross(&n, &fs) * (0.5 * wgt);
+        if FORCES {
+            let area = p.area[k];
+            let st = tau * area;
+            let fk = n * (sigma * area) + st;
+            if side == 0 {
+                f += fk;
+                t += D::cross(&(n * p.lever[k]), &st) + p.couple[k];
+            } else {
+                f -= fk;
+                t += D::cross(&(n * (p.dist[k] - p.lever[k])), &st) - p.couple[k];
+            }
+        }
+    }
+    if mode.has_virtual_zz() {
+        s.set_zz(sigma_zz);
+    }
+    let pivot = match mode {
+        StressMode::PlaneStress => 0.5 * s.kinematic_trace(),
+        _ => s.trace() / 3.0,
+    };
+    Gathered {
+        stress: s,
+        skew,
+        pivot,
+        force: f,
+        torque: t,
+    }
+}
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
-    /// Average stress of automaton `a` from the current pair forces: the symmetric part,
-    /// the axial vector of the skew part, and the pivot.
-    #[inline]
-    fn automaton_stress(&self, a: usize) -> (D::Sym, D::AngVector, Real) {
-        let au = &self.automata;
-        let p = &self.pairs;
-        let mut s = D::Sym::default();
-        let mut skew = D::AngVector::zero();
-        let inv = 1.0 / au.volume[a];
-        for &e in self.incidence.of(a) {
-            let k = (e >> 1) as usize;
-            if !p.active[k] {
-                continue;
-            }
-            let side = (e & 1) as usize;
-            let n = p.normal[k];
-            let f = n * p.sigma[k] + p.tau[k];
-            let wgt = p.area[k] * p.q0[k][side] * inv;
-            s += D::sym_dyad(&n, &f) * wgt;
-            skew -= D::cross(&n, &f) * (0.5 * wgt);
-        }
-        if self.config.mode.has_virtual_zz() {
-            s.set_zz(au.sigma_zz[a]);
-        }
-        let pivot = match self.config.mode {
-            StressMode::PlaneStress => 0.5 * s.kinematic_trace(),
-            _ => s.trace() / 3.0,
-        };
-        (s, skew, pivot)
-    }
-
     /// Average stresses and pivots only (the trial state of the plastic pass).
     pub(super) fn gather_stress(&mut self) {
-        for a in 0..self.automata.len() {
-            let (s, skew, pivot) = self.automaton_stress(a);
-            let au = &mut self.automata;
-            au.stress[a] = s;
-            au.skew[a] = skew;
-            au.pivot[a] = pivot;
-        }
+        let mode = self.config.mode;
+        let (p, inc) = (&self.pairs, &self.incidence);
+        let au = &mut self.automata;
+        let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
+        (
+            au.stress.par_chunks_mut(CHUNK),
+            au.skew.par_chunks_mut(CHUNK),
+            au.pivot.par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(c, (stress, skew, pivot))| {
+                let base = c * CHUNK;
+                for l in 0..stress.len() {
+                    let a = base + l;
+                    let g = gather_one::<D, false>(a, volume[a], sigma_zz[a], mode, p, inc);
+                    stress[l] = g.stress;
+                    skew[l] = g.skew;
+                    pivot[l] = g.pivot;
+                }
+            });
     }
 
     /// Internal forces and torques, average stresses and pivots of every automaton.
     pub(super) fn gather(&mut self) {
-        for a in 0..self.automata.len() {
-            let (s, skew, pivot) = self.automaton_stress(a);
-            let p = &self.pairs;
-            let mut f = D::Vector::zero();
-            let mut t = D::AngVector::zero();
-            for &e in self.incidence.of(a) {
-                let k = (e >> 1) as usize;
-                if !p.active[k] {
-                    continue;
+        let mode = self.config.mode;
+        let (p, inc) = (&self.pairs, &self.incidence);
+        let au = &mut self.automata;
+        let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
+        (
+            au.force.par_chunks_mut(CHUNK),
+            au.torque.par_chunks_mut(CHUNK),
+            au.stress.par_chunks_mut(CHUNK),
+            au.skew.par_chunks_mut(CHUNK),
+            au.pivot.par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(c, (force, torque, stress, skew, pivot))| {
+                let base = c * CHUNK;
+                for l in 0..stress.len() {
+                    let a = base + l;
+                    let g = gather_one::<D, true>(a, volume[a], sigma_zz[a], mode, p, inc);
+                    force[l] = g.force;
+                    torque[l] = g.torque;
+                    stress[l] = g.stress;
+                    skew[l] = g.skew;
+                    pivot[l] = g.pivot;
                 }
-                let n = p.normal[k];
-                let st = p.tau[k] * p.area[k];
-                let fk = n * (p.sigma[k] * p.area[k]) + st;
-                if e & 1 == 0 {
-                    f += fk;
-                    t += D::cross(&(n * p.lever[k]), &st) + p.couple[k];
-                } else {
-                    f -= fk;
-                    t += D::cross(&(n * (p.dist[k] - p.lever[k])), &st) - p.couple[k];
-                }
-            }
-            let au = &mut self.automata;
-            au.force[a] = f;
-            au.torque[a] = t;
-            au.stress[a] = s;
-            au.skew[a] = skew;
-            au.pivot[a] = pivot;
-        }
+            });
     }
 }

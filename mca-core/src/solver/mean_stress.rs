@@ -5,39 +5,57 @@
 //! weights `w`, the relation (4.2) is
 //! `dp_i = b_i + c_i (sum_j a_ij w_i + z) dp_i + sum_j a_ij w_j c_j dp_j`,
 //! where `z = 1/3` for the virtual `zz` face of plane strain (PE-3) and 0 otherwise.
+//!
+//! The off-diagonal coefficients `a_ij w_j c_j` do not change between sweeps: the first
+//! pass of a step stores them, with the neighbour index, per incidence entry, so each
+//! Jacobi sweep is one sparse matrix-vector product over the incidence. Both passes run
+//! in parallel over automata, each writing only its own entries.
 
 use super::config::MeanStressScheme;
+use super::par::CHUNK;
 use super::Solver;
 use crate::math::{Dim, Real};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
+use rayon::prelude::*;
 
-impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
-    /// Off-diagonal sum `sum_j a_ij w_j c_j dp_j` of automaton `a` for increments `dp`.
-    #[inline]
-    fn pivot_coupling(&self, a: usize, dp: &[Real]) -> Real {
-        let au = &self.automata;
-        let p = &self.pairs;
-        let inv = 1.0 / (self.config.mode.pivot_dim() * au.volume[a]);
-        let mut s = 0.0;
-        for &e in self.incidence.of(a) {
-            let k = (e >> 1) as usize;
-            if !p.active[k] {
-                continue;
-            }
-            let side = (e & 1) as usize;
-            let other = p.ij[k][1 - side] as usize;
-            let w_other = if side == 0 {
-                1.0 - p.weight[k]
-            } else {
-                p.weight[k]
-            };
-            let c_other = self.consts[au.material[other] as usize].c;
-            s += p.area[k] * p.q0[k][side] * inv * w_other * c_other * dp[other];
+/// Scratch of the pivot solve, reused every step.
+#[derive(Clone, Debug, Default)]
+pub(super) struct PivotWork {
+    /// Right-hand side `b_i`, Pa.
+    rhs: Vec<Real>,
+    /// Diagonal factor `c_i (sum_j a_ij w_i + z)`.
+    diag: Vec<Real>,
+    /// Next iterate, Pa.
+    next: Vec<Real>,
+    /// Off-diagonal coefficient `a_ij w_j c_j` per incidence entry (0 for pairs that
+    /// transmit no force).
+    coef: Vec<Real>,
+    /// Neighbour automaton per incidence entry.
+    other: Vec<u32>,
+}
+
+impl PivotWork {
+    /// Scratch for `n` automata.
+    pub(super) fn new(n: usize) -> Self {
+        PivotWork {
+            rhs: vec![0.0; n],
+            diag: vec![0.0; n],
+            next: vec![0.0; n],
+            coef: Vec::new(),
+            other: Vec::new(),
         }
-        s
     }
 
+    /// Heap bytes, bytes.
+    pub(super) fn heap_bytes(&self) -> usize {
+        (self.rhs.capacity() + self.diag.capacity() + self.next.capacity() + self.coef.capacity())
+            * size_of::<Real>()
+            + self.other.capacity() * size_of::<u32>()
+    }
+}
+
+impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Step 5: solves for the pivot increments into `automata.dpivot`; returns the
     /// number of sweeps made.
     pub(super) fn solve_pivot(&mut self) -> u32 {
@@ -48,100 +66,99 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             0.0
         };
         let explicit = matches!(self.config.mean_stress, MeanStressScheme::Explicit);
+        let w = &mut self.pivot_work;
+        let ne = self.incidence.entries.len();
+        w.rhs.resize(n, 0.0);
+        w.diag.resize(n, 0.0);
+        w.next.resize(n, 0.0);
+        w.coef.resize(ne, 0.0);
+        w.other.resize(ne, 0);
         {
             let au = &self.automata;
             let p = &self.pairs;
+            let consts = &self.consts;
+            let inc = &self.incidence;
             let dpd = self.config.mode.pivot_dim();
-            for a in 0..n {
-                let ca = self.consts[au.material[a] as usize];
-                let inv = 1.0 / (dpd * au.volume[a]);
-                let mut b = 0.0;
-                let mut dsum = 0.0;
-                let mut theta = 0.0;
-                for &e in self.incidence.of(a) {
-                    let k = (e >> 1) as usize;
-                    if !p.active[k] {
-                        continue;
-                    }
-                    let side = (e & 1) as usize;
-                    let s = p.area[k] * p.q0[k][side];
-                    let w_self = if side == 0 {
-                        p.weight[k]
-                    } else {
-                        1.0 - p.weight[k]
-                    };
-                    let dr_c = p.dr[k] / p.compliance[k];
-                    b += s * inv * dr_c;
-                    dsum += s * inv * w_self;
-                    theta += s * dr_c / ca.two_g;
-                }
-                self.rhs[a] = b;
-                self.diag[a] = ca.c * (dsum + z);
-                if explicit {
-                    self.dp_next[a] = ca.k_d * theta / au.volume[a];
+            let offsets = &inc.offsets;
+            // Entries are split at the automaton chunk boundaries.
+            let mut coef_chunks: Vec<(&mut [Real], &mut [u32])> = Vec::new();
+            {
+                let (mut coef, mut other) = (&mut w.coef[..], &mut w.other[..]);
+                let mut start = 0usize;
+                for c in 0..n.div_ceil(CHUNK) {
+                    let end = offsets[((c + 1) * CHUNK).min(n)] as usize;
+                    let (a, rest_c) = coef.split_at_mut(end - start);
+                    let (b, rest_o) = other.split_at_mut(end - start);
+                    coef_chunks.push((a, b));
+                    coef = rest_c;
+                    other = rest_o;
+                    start = end;
                 }
             }
-        }
-        if explicit {
-            std::mem::swap(&mut self.automata.dpivot, &mut self.dp_next);
-            return 0;
-        }
-        // Local predictor, exact for uniform increments: dp_j = dp_i in (4.2).
-        {
-            let au = &self.automata;
-            let p = &self.pairs;
-            let dpd = self.config.mode.pivot_dim();
-            for a in 0..n {
-                let inv = 1.0 / (dpd * au.volume[a]);
-                let mut off = 0.0;
-                for &e in self.incidence.of(a) {
-                    let k = (e >> 1) as usize;
-                    if !p.active[k] {
-                        continue;
+            w.rhs
+                .par_chunks_mut(CHUNK)
+                .zip(w.diag.par_chunks_mut(CHUNK))
+                .zip(w.next.par_chunks_mut(CHUNK))
+                .zip(coef_chunks.into_par_iter())
+                .enumerate()
+                .for_each(|(c, (((rhs, diag), next), (coef, other)))| {
+                    let base = c * CHUNK;
+                    let e0 = offsets[base] as usize;
+                    for l in 0..rhs.len() {
+                        let a = base + l;
+                        let ca = consts[au.material[a] as usize];
+                        let inv = 1.0 / (dpd * au.volume[a]);
+                        let mut b = 0.0;
+                        let mut dsum = 0.0;
+                        let mut theta = 0.0;
+                        let mut off = 0.0;
+                        for e in offsets[a] as usize..offsets[a + 1] as usize {
+                            let ent = inc.entries[e];
+                            let k = (ent >> 1) as usize;
+                            let side = (ent & 1) as usize;
+                            let o = p.ij[k][1 - side];
+                            other[e - e0] = o;
+                            if !p.active[k] {
+                                coef[e - e0] = 0.0;
+                                continue;
+                            }
+                            let s = p.area[k] * p.q0[k][side];
+                            let (w_self, w_other) = if side == 0 {
+                                (p.weight[k], 1.0 - p.weight[k])
+                            } else {
+                                (1.0 - p.weight[k], p.weight[k])
+                            };
+                            let dr_c = p.dr[k] / p.compliance[k];
+                            b += s * inv * dr_c;
+                            dsum += s * inv * w_self;
+                            theta += s * dr_c / ca.two_g;
+                            let cf = s * inv * w_other * consts[au.material[o as usize] as usize].c;
+                            coef[e - e0] = cf;
+                            off += cf;
+                        }
+                        rhs[l] = b;
+                        diag[l] = ca.c * (dsum + z);
+                        next[l] = if explicit {
+                            ca.k_d * theta / au.volume[a]
+                        } else {
+                            // Local predictor, exact for uniform increments: dp_j = dp_i.
+                            b / (1.0 - diag[l] - off)
+                        };
                     }
-                    let side = (e & 1) as usize;
-                    let other = p.ij[k][1 - side] as usize;
-                    let w_other = if side == 0 {
-                        1.0 - p.weight[k]
-                    } else {
-                        p.weight[k]
-                    };
-                    off += p.area[k]
-                        * p.q0[k][side]
-                        * inv
-                        * w_other
-                        * self.consts[au.material[other] as usize].c;
-                }
-                self.dp_next[a] = self.rhs[a] / (1.0 - self.diag[a] - off);
-            }
+                });
         }
-        std::mem::swap(&mut self.automata.dpivot, &mut self.dp_next);
+        std::mem::swap(&mut self.automata.dpivot, &mut w.next);
         match self.config.mean_stress {
             MeanStressScheme::Explicit => 0,
             MeanStressScheme::PredictorCorrector => {
                 // One plain Jacobi sweep (the seed's corrector).
-                for a in 0..n {
-                    let dp = &self.automata.dpivot;
-                    self.dp_next[a] =
-                        self.rhs[a] + self.diag[a] * dp[a] + self.pivot_coupling(a, dp);
-                }
-                std::mem::swap(&mut self.automata.dpivot, &mut self.dp_next);
+                self.sweep(false);
                 1
             }
             MeanStressScheme::Converged { tol, max_sweeps } => {
                 let mut sweeps = 0;
                 while sweeps < max_sweeps {
-                    let mut change: Real = 0.0;
-                    let mut scale: Real = 0.0;
-                    for a in 0..n {
-                        let dp = &self.automata.dpivot;
-                        let next =
-                            (self.rhs[a] + self.pivot_coupling(a, dp)) / (1.0 - self.diag[a]);
-                        change = change.max((next - dp[a]).abs());
-                        scale = scale.max(next.abs());
-                        self.dp_next[a] = next;
-                    }
-                    std::mem::swap(&mut self.automata.dpivot, &mut self.dp_next);
+                    let (change, scale) = self.sweep(true);
                     sweeps += 1;
                     if change <= tol * scale || scale == 0.0 {
                         break;
@@ -150,5 +167,44 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 sweeps
             }
         }
+    }
+
+    /// One Jacobi sweep from `automata.dpivot` into it: diagonal-solved
+    /// (`(b + off) / (1 - diag)`) or plain (`b + diag dp + off`). Returns the largest
+    /// change and the largest new value, Pa.
+    fn sweep(&mut self, solved: bool) -> (Real, Real) {
+        let w = &mut self.pivot_work;
+        let dp = &self.automata.dpivot;
+        let offsets = &self.incidence.offsets;
+        let (rhs, diag, coef, other) = (&w.rhs, &w.diag, &w.coef, &w.other);
+        let (change, scale) = w
+            .next
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .map(|(c, out)| {
+                let base = c * CHUNK;
+                let mut change: Real = 0.0;
+                let mut scale: Real = 0.0;
+                for (l, o) in out.iter_mut().enumerate() {
+                    let a = base + l;
+                    let (lo, hi) = (offsets[a] as usize, offsets[a + 1] as usize);
+                    let mut s = 0.0;
+                    for (cf, &j) in coef[lo..hi].iter().zip(&other[lo..hi]) {
+                        s += cf * dp[j as usize];
+                    }
+                    let next = if solved {
+                        (rhs[a] + s) / (1.0 - diag[a])
+                    } else {
+                        rhs[a] + diag[a] * dp[a] + s
+                    };
+                    change = change.max((next - dp[a]).abs());
+                    scale = scale.max(next.abs());
+                    *o = next;
+                }
+                (change, scale)
+            })
+            .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
+        std::mem::swap(&mut self.automata.dpivot, &mut w.next);
+        (change, scale)
     }
 }

@@ -64,9 +64,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .chain(self.force_bcs.iter().map(|b| cap(&b.group)))
             .sum();
         let scratch = cap(&self.consts)
-            + cap(&self.rhs)
-            + cap(&self.diag)
-            + cap(&self.dp_next)
+            + self.pivot_work.heap_bytes()
             + cap(&self.prescribed)
             + cap(&self.rotation_fixed)
             + cap(&self.external_force)

@@ -17,6 +17,7 @@ mod integrate;
 mod kinematics;
 mod mean_stress;
 mod memory;
+mod par;
 mod plastic;
 mod state;
 mod timers;
@@ -82,10 +83,7 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     /// apply to hold the prescribed components), N, updated every step.
     pub reactions: Vec<D::Vector>,
     consts: Vec<SplitConstants>,
-    // per-automaton scratch of the pivot solve
-    rhs: Vec<Real>,
-    diag: Vec<Real>,
-    dp_next: Vec<Real>,
+    pivot_work: mean_stress::PivotWork,
     // Velocity-condition masks: per automaton and component, the condition index + 1.
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
@@ -186,9 +184,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             last_sweeps: 0,
             reactions: Vec::new(),
             consts,
-            rhs: vec![0.0; n],
-            diag: vec![0.0; n],
-            dp_next: vec![0.0; n],
+            pivot_work: mean_stress::PivotWork::new(n),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
@@ -441,3 +437,5 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_threads;

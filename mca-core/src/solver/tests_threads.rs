@@ -1,0 +1,143 @@
+//! The parallel passes give bit-identical results on one and on two threads.
+
+use super::*;
+use crate::material::IsotropicElastic;
+use crate::math::{SymTensor, D3};
+use crate::packing::PairGeometry;
+
+/// Elastic response with a toy radial return (`M = min(1, k / |dev s|)`), so the plastic
+/// passes run too.
+struct Toy {
+    e: IsotropicElastic,
+    plastic: bool,
+}
+impl ResponseFunction<D3> for Toy {
+    type State = Real;
+    const HAS_CORRECTION: bool = true;
+    fn materials(&self) -> usize {
+        1
+    }
+    fn elastic(&self, _id: u16) -> &IsotropicElastic {
+        &self.e
+    }
+    fn return_factor(
+        &self,
+        _id: u16,
+        trial: &<D3 as Dim>::Sym,
+        state: &mut Real,
+        _dt: Real,
+    ) -> Real {
+        if !self.plastic {
+            return 1.0;
+        }
+        let dev = trial.deviator();
+        let j = SymTensor::norm(&dev);
+        let k = 2e5;
+        if j > k {
+            *state += 1.0;
+            k / j
+        } else {
+            1.0
+        }
+    }
+}
+
+/// A jittered simple-cubic block of `n^3` automata (more than one parallel chunk).
+fn block(n: usize, d: Real) -> Packing<D3> {
+    let mut positions = Vec::new();
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as Real / (1u64 << 53) as Real) - 0.5
+    };
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                positions.push(D3::vector(&[
+                    (x as Real + 0.02 * rnd()) * d,
+                    (y as Real + 0.02 * rnd()) * d,
+                    (z as Real + 0.02 * rnd()) * d,
+                ]));
+            }
+        }
+    }
+    let id = |x: usize, y: usize, z: usize| ((z * n + y) * n + x) as u32;
+    let mut pairs = Vec::new();
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let g = |j| PairGeometry {
+                    i: id(x, y, z),
+                    j,
+                    area: d * d,
+                    q0: [0.5 * d, 0.5 * d],
+                    face_inertia: d.powi(4) / 12.0,
+                    face_polar: d.powi(4) / 6.0,
+                };
+                if x + 1 < n {
+                    pairs.push(g(id(x + 1, y, z)));
+                }
+                if y + 1 < n {
+                    pairs.push(g(id(x, y + 1, z)));
+                }
+                if z + 1 < n {
+                    pairs.push(g(id(x, y, z + 1)));
+                }
+            }
+        }
+    }
+    Packing {
+        lattice: "sc".into(),
+        spacing: d,
+        thickness: 1.0,
+        volumes: vec![d * d * d; positions.len()],
+        materials: vec![0; positions.len()],
+        positions,
+        pairs,
+    }
+}
+
+/// Runs 30 steps of a block with random initial velocities and spins on `threads`
+/// threads; returns positions, angular velocities, pair forces and the pair work.
+fn run(threads: usize, plastic: bool) -> (Vec<[Real; 3]>, Vec<[Real; 3]>, Vec<Real>, Real) {
+    let d = 1e-3;
+    let packing = block(18, d);
+    let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
+    let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
+    let mut s: Solver<D3, Toy> = Solver::new(&packing, Toy { e, plastic }, Never, cfg).unwrap();
+    let mut seed = 99u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as Real / (1u64 << 53) as Real) - 0.5
+    };
+    for a in 0..s.automata.len() {
+        s.automata.vel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 0.1;
+        s.automata.angvel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 100.0;
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| s.run(30)).unwrap();
+    let v = |x: &Vec<<D3 as Dim>::Vector>| x.iter().map(|p| [p.x, p.y, p.z]).collect();
+    (
+        v(&s.automata.pos),
+        v(&s.automata.angvel),
+        s.pairs.sigma.clone(),
+        s.energy.pair_work,
+    )
+}
+
+#[test]
+fn one_and_two_threads_are_bit_identical() {
+    for plastic in [false, true] {
+        let one = run(1, plastic);
+        let two = run(2, plastic);
+        assert!(one.2.iter().any(|&x| x != 0.0));
+        assert_eq!(one, two, "plastic = {plastic}");
+    }
+}
