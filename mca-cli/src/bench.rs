@@ -51,6 +51,10 @@ pub struct BenchRun {
     pub bytes_per_automaton: f64,
     /// Wall time per automaton-step, ns.
     pub ns_per_automaton_step: f64,
+    /// CPU time of the process over the timed steps (all threads, user and system), s;
+    /// on a shared machine `automata * steps / cpu_s` of a one-thread run is less
+    /// sensitive to other jobs than the wall-clock rate.
+    pub cpu_s: Option<f64>,
     /// Mean pivot sweeps per step.
     pub sweeps_per_step: f64,
     /// Mean-stress scheme.
@@ -154,13 +158,15 @@ fn time<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(spec.threads)
         .build()?;
-    let (wall, timers) = pool.install(|| -> Result<(f64, Timers)> {
+    let (wall, timers, cpu0) = pool.install(|| -> Result<(f64, Timers, Option<f64>)> {
         s.run(warm)?;
         s.timers = Timers::default();
+        let cpu0 = cpu_seconds();
         let start = Instant::now();
         s.run(steps)?;
-        Ok((start.elapsed().as_secs_f64(), s.timers))
+        Ok((start.elapsed().as_secs_f64(), s.timers, cpu0))
     })?;
+    let cpu1 = cpu_seconds();
     let rate = n as f64 * steps as f64 / wall.max(1e-12);
     Ok(BenchRun {
         model: spec.model.name().into(),
@@ -174,6 +180,7 @@ fn time<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         automaton_steps_per_s: rate,
         bytes_per_automaton: s.heap_bytes() as f64 / n as f64,
         ns_per_automaton_step: 1e9 / rate,
+        cpu_s: cpu0.zip(cpu1).map(|(a, b)| b - a),
         sweeps_per_step: timers.sweeps as f64 / timers.steps.max(1) as f64,
         mean_stress: format!("{:?}", b.config.mean_stress),
         phases: timers
@@ -196,6 +203,18 @@ fn run_dim<D: SceneDim>(spec: &Spec, work: f64) -> Result<BenchRun> {
         ),
         Model::Plastic | Model::PlasticInf => time(&b, plastic_model(&b)?, Never, spec, work),
     }
+}
+
+/// CPU time of this process (user plus system), s, from `/proc/self/stat`; `None`
+/// where that file does not exist.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    // Linux reports in USER_HZ, 100 per second on every mainstream configuration.
+    Some(ticks / 100.0)
 }
 
 fn machine() -> String {
@@ -329,6 +348,13 @@ pub fn main(
             r.bytes_per_automaton,
             r.sweeps_per_step
         ));
+        if let Some(c) = r.cpu_s.filter(|&c| c > 0.0) {
+            say(format!(
+                "    cpu {:.3} s: {:.3e} automaton-steps per CPU-second",
+                c,
+                r.automata as f64 * r.steps as f64 / c
+            ));
+        }
         let total: f64 = r.phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
         let line: Vec<String> = r
             .phases

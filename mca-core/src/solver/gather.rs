@@ -12,8 +12,8 @@ use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
-/// What one automaton gathers: average stress (symmetric part, axial vector of the skew
-/// part, pivot) and, when `FORCES`, the internal force and torque.
+/// What one automaton gathers: when `STRESS`, the average stress (symmetric part, axial
+/// vector of the skew part, pivot); when `FORCES`, the internal force and torque.
 struct Gathered<D: Dim> {
     stress: D::Sym,
     skew: D::AngVector,
@@ -25,7 +25,7 @@ struct Gathered<D: Dim> {
 /// Gathers automaton `a` of volume `volume` (m^3); `sigma_zz` is its out-of-plane stress
 /// in plane strain (Pa). One pass over its incidence entries.
 #[inline(always)]
-fn gather_one<D: Dim, const FORCES: bool>(
+fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool>(
     a: usize,
     volume: Real,
     sigma_zz: Real,
@@ -47,10 +47,12 @@ fn gather_one<D: Dim, const FORCES: bool>(
         let n = p.normal[k];
         let sigma = p.sigma[k];
         let tau = p.tau[k];
-        let fs = n * sigma + tau;
-        let wgt = p.area[k] * p.q0[k][side] * inv;
-        s += D::sym_dyad(&n, &fs) * wgt;
-        skew -= D::cross(&n, &fs) * (0.5 * wgt);
+        if STRESS {
+            let fs = n * sigma + tau;
+            let wgt = p.area[k] * p.q0[k][side] * inv;
+            s += D::sym_dyad(&n, &fs) * wgt;
+            skew -= D::cross(&n, &fs) * (0.5 * wgt);
+        }
         if FORCES {
             let area = p.area[k];
             let st = tau * area;
@@ -64,10 +66,11 @@ fn gather_one<D: Dim, const FORCES: bool>(
             }
         }
     }
-    if mode.has_virtual_zz() {
+    if STRESS && mode.has_virtual_zz() {
         s.set_zz(sigma_zz);
     }
     let pivot = match mode {
+        _ if !STRESS => 0.0,
         StressMode::PlaneStress => 0.5 * s.kinematic_trace(),
         _ => s.trace() / 3.0,
     };
@@ -98,7 +101,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
-                    let g = gather_one::<D, false>(a, volume[a], sigma_zz[a], mode, p, inc);
+                    let g = gather_one::<D, true, false>(a, volume[a], sigma_zz[a], mode, p, inc);
                     stress[l] = g.stress;
                     skew[l] = g.skew;
                     pivot[l] = g.pivot;
@@ -125,12 +128,38 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
-                    let g = gather_one::<D, true>(a, volume[a], sigma_zz[a], mode, p, inc);
+                    let g = gather_one::<D, true, true>(a, volume[a], sigma_zz[a], mode, p, inc);
                     force[l] = g.force;
                     torque[l] = g.torque;
                     stress[l] = g.stress;
                     skew[l] = g.skew;
                     pivot[l] = g.pivot;
+                }
+            });
+    }
+}
+
+impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
+    /// Internal forces and torques only: the pass after a plastic check in which no
+    /// automaton yielded, so the trial stresses already gathered are final.
+    pub(super) fn gather_forces(&mut self) {
+        let mode = self.config.mode;
+        let (p, inc) = (&self.pairs, &self.incidence);
+        let au = &mut self.automata;
+        let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
+        (
+            au.force.par_chunks_mut(CHUNK),
+            au.torque.par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(c, (force, torque))| {
+                let base = c * CHUNK;
+                for l in 0..force.len() {
+                    let a = base + l;
+                    let g = gather_one::<D, false, true>(a, volume[a], sigma_zz[a], mode, p, inc);
+                    force[l] = g.force;
+                    torque[l] = g.torque;
                 }
             });
     }

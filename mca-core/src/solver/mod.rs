@@ -292,12 +292,17 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         timers::lap(&mut t, &mut self.timers.mean_stress);
         self.update_pairs();
         timers::lap(&mut t, &mut self.timers.pair_update);
+        let mut stress_final = false;
         if R::HAS_CORRECTION {
             self.gather_stress();
-            self.plastic_correction();
+            stress_final = !self.plastic_correction();
             timers::lap(&mut t, &mut self.timers.plastic);
         }
-        self.gather();
+        if stress_final {
+            self.gather_forces();
+        } else {
+            self.gather();
+        }
         timers::lap(&mut t, &mut self.timers.gather);
         self.time += self.config.dt;
         self.step += 1;

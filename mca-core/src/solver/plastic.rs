@@ -13,8 +13,9 @@ use rayon::prelude::*;
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Computes each automaton's return factor `M` from its trial stress and re-solves
     /// the series split of every pair touching a yielding automaton with the secant
-    /// stiffnesses `2 G M` (6.3).
-    pub(super) fn plastic_correction(&mut self) {
+    /// stiffnesses `2 G M` (6.3). Returns whether any automaton yielded (when none did,
+    /// no pair changed and the trial stresses are final).
+    pub(super) fn plastic_correction(&mut self) -> bool {
         let dt = self.config.dt;
         let zz = self.config.mode.has_virtual_zz();
         let any = {
@@ -49,7 +50,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 .reduce(|| false, |x, y| x || y)
         };
         if !any {
-            return;
+            return false;
         }
         let au = &self.automata;
         let consts = &self.consts;
@@ -130,5 +131,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             })
             .collect();
         self.energy.pair_work += ordered_sum(parts);
+        true
     }
 }

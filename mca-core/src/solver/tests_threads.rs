@@ -99,9 +99,12 @@ fn block(n: usize, d: Real) -> Packing<D3> {
     }
 }
 
+/// Positions, angular velocities, pair normal forces and pair work of a run.
+type Outcome = (Vec<[Real; 3]>, Vec<[Real; 3]>, Vec<Real>, Real);
+
 /// Runs 30 steps of a block with random initial velocities and spins on `threads`
 /// threads; returns positions, angular velocities, pair forces and the pair work.
-fn run(threads: usize, plastic: bool) -> (Vec<[Real; 3]>, Vec<[Real; 3]>, Vec<Real>, Real) {
+fn run(threads: usize, plastic: bool) -> Outcome {
     let d = 1e-3;
     let packing = block(18, d);
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
