@@ -1,6 +1,7 @@
 //! `mca`: the Movable Cellular Automata command-line program.
 
 mod atomic;
+mod bench;
 mod build;
 mod checkpoint;
 mod estimate;
@@ -53,6 +54,9 @@ enum Command {
         /// Stop at this step instead of the scene's last (continue later with --restart).
         #[arg(long)]
         stop_at: Option<u64>,
+        /// Worker threads (overrides `[run] threads` and `RAYON_NUM_THREADS`).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Validate a scene and print its counts, memory, time step and run-time estimate.
     Check {
@@ -89,6 +93,22 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Measure step throughput (automaton-steps/s), memory per automaton and the time
+    /// per phase on benchmark specimens.
+    Bench {
+        /// Sizes up to 1e5 automata and fewer steps.
+        #[arg(long)]
+        quick: bool,
+        /// Write the results as JSON to this file (no file, or `-`: to standard output).
+        #[arg(long, num_args = 0..=1, default_missing_value = "-")]
+        json: Option<PathBuf>,
+        /// Worker threads (default: 1, then 2 when the machine has two).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Only runs whose `model/dimension/target size` contains this (e.g. `elastic/3d`).
+        #[arg(long)]
+        filter: Option<String>,
+    },
 }
 
 fn read_scene(path: &Path) -> Result<(scene::Scene, scene_file::SceneSource)> {
@@ -114,8 +134,10 @@ fn dispatch(cmd: Command) -> Result<()> {
             checkpoint_every,
             restart,
             stop_at,
+            threads,
         } => {
             let (sc, src) = read_scene(&scene)?;
+            let threads = threads.or(sc.run.threads);
             let out = out.unwrap_or_else(|| {
                 PathBuf::from("out").join(
                     scene
@@ -132,7 +154,14 @@ fn dispatch(cmd: Command) -> Result<()> {
                 restart,
                 stop_at,
             };
-            let (info, report) = registry::run(&sc, &opts).map_err(|e| src.annotate(e))?;
+            let (info, report) = match threads {
+                Some(t) => rayon::ThreadPoolBuilder::new()
+                    .num_threads(t.max(1))
+                    .build()?
+                    .install(|| registry::run(&sc, &opts)),
+                None => registry::run(&sc, &opts),
+            }
+            .map_err(|e| src.annotate(e))?;
             summary::write(&out, &sc, &info, &report)?;
             if !quiet {
                 summary::print(&out, &report);
@@ -160,6 +189,12 @@ fn dispatch(cmd: Command) -> Result<()> {
             None => verify::main(quick, json.as_deref(), filter.as_deref(), plots.as_deref()),
         },
         Command::New { kind, out } => starter::write(kind, out.as_deref()),
+        Command::Bench {
+            quick,
+            json,
+            threads,
+            filter,
+        } => bench::main(quick, json.as_deref(), threads, filter.as_deref()),
     }
 }
 

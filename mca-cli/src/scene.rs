@@ -387,6 +387,10 @@ pub struct RunConfig {
     /// run's duration, one series row each.
     #[serde(default)]
     pub load_steps: Option<u64>,
+    /// Worker threads of the step loop (default: `RAYON_NUM_THREADS`, else all cores;
+    /// `mca run --threads` overrides). Results do not depend on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threads: Option<usize>,
 }
 
 /// `[run] solver`.

@@ -105,7 +105,10 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for c in static_cases::cases(quick) {
         let name = format!("{}-static", c.name);
         if keep(&name) {
-            crate::atomic::write(&dir.join(format!("{name}.toml")), c.static_scene().as_bytes())?;
+            crate::atomic::write(
+                &dir.join(format!("{name}.toml")),
+                c.static_scene().as_bytes(),
+            )?;
         }
     }
     for c in fracture::cases(quick).iter().filter(|c| keep(&c.name)) {

@@ -17,6 +17,8 @@ mod gather;
 mod integrate;
 mod kinematics;
 mod mean_stress;
+mod memory;
+mod par;
 mod plastic;
 mod stability;
 mod state;
@@ -28,10 +30,10 @@ mod watch;
 pub use boundary::{ForceBc, Profile, VelocityBc};
 pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
 pub use config::{Damping, MeanStressScheme, SolverConfig};
+pub use contact::Friction;
 pub use stability::{
     critical_time_step, estimate_from, estimate_stable_step, CriticalStep, StepEstimate, MAX_DOFS,
 };
-pub use contact::Friction;
 pub use state::{pair_state, Automata, Incidence, Pairs};
 pub use timers::Timers;
 pub use watch::{WatchLimits, WatchReference};
@@ -90,10 +92,7 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     /// apply to hold the prescribed components), N, updated every step.
     pub reactions: Vec<D::Vector>,
     consts: Vec<SplitConstants>,
-    // per-automaton scratch of the pivot solve
-    rhs: Vec<Real>,
-    diag: Vec<Real>,
-    dp_next: Vec<Real>,
+    pivot_work: mean_stress::PivotWork,
     // Velocity-condition masks: per automaton and component, the condition index + 1.
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
@@ -198,9 +197,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             last_sweeps: 0,
             reactions: Vec::new(),
             consts,
-            rhs: vec![0.0; n],
-            diag: vec![0.0; n],
-            dp_next: vec![0.0; n],
+            pivot_work: mean_stress::PivotWork::new(n),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
@@ -313,17 +310,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         timers::lap(&mut t, &mut self.timers.mean_stress);
         self.update_pairs();
         timers::lap(&mut t, &mut self.timers.pair_update);
+        let mut stress_final = false;
         if R::HAS_CORRECTION {
             self.gather_stress();
-            self.plastic_correction();
+            stress_final = !self.plastic_correction();
             timers::lap(&mut t, &mut self.timers.plastic);
         }
         if S::ACTIVE {
             self.contact_law();
             self.switch_pairs();
             timers::lap(&mut t, &mut self.timers.pair_update);
+            // Contacts and switches changed pair forces after the stress gather.
+            stress_final = false;
         }
-        self.gather();
+        if stress_final {
+            self.gather_forces();
+        } else {
+            self.gather();
+        }
         timers::lap(&mut t, &mut self.timers.gather);
         self.time += self.config.dt;
         self.step += 1;
@@ -451,3 +455,5 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 mod switch_tests;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_threads;
