@@ -61,6 +61,10 @@ enum Command {
         /// Write each case's scene file into this folder instead of running.
         #[arg(long)]
         dump_scenes: Option<PathBuf>,
+        /// Run the numerical stability stress tests instead (time step sweep, extreme
+        /// Poisson ratios, modulus contrast, large rigid rotations).
+        #[arg(long)]
+        stability: bool,
     },
 }
 
@@ -144,7 +148,9 @@ fn dispatch(cmd: Command) -> Result<()> {
             json,
             filter,
             dump_scenes,
+            stability,
         } => match dump_scenes {
+            _ if stability => verify::stability::main(quick),
             Some(dir) => verify::dump_scenes(quick, &dir),
             None => verify::main(quick, json.as_deref(), filter.as_deref()),
         },

@@ -7,6 +7,7 @@
 
 mod elastic;
 mod plastic;
+pub mod stability;
 
 use anyhow::Result;
 use serde::Serialize;

@@ -2,11 +2,18 @@
 //!
 //! * [`lattice`]: lattice generation invariants (coordination, consistency, pair list,
 //!   volume, rigid-motion invariance).
+//! * Solver invariants of formulation 11, property tests over random lattices, sizes,
+//!   orientations, materials and initial states, in 3D, plane strain and plane stress
+//!   ([`support`] holds the strategy and set-up):
+//!   [`momentum`] (linear and angular momentum), [`energy`] (bounded energy, second
+//!   order in `dt`), [`third_law`] (per pair), [`symmetry`] (average stress at
+//!   rotational equilibrium), [`rigid`] (zero stress under a driven rigid motion),
+//!   [`affine`] (patch test), [`permutation`] (renumbered automata and pairs).
+//! * Numerical stability: [`stable_dt`] (the stable-step estimate against the exact
+//!   critical step of small systems), [`watch`] (blow-up detection).
 
 mod lattice;
 
-// Solver invariants of formulation 11 (property tests over random lattices, sizes,
-// orientations, materials and initial states, in 3D, plane strain and plane stress):
 mod support;
 
 mod affine;

@@ -1,0 +1,434 @@
+//! `mca verify --stability`: stress tests of the explicit solver (issue 8).
+//!
+//! Each case states what holds, with the measured numbers, and what does not hold, as
+//! a refusal or a warning:
+//!
+//! * `dt-sweep`: an undamped elastic specimen from a random state at 0.1 ... 1.2 of its
+//!   exact critical step (largest eigenfrequency, `critical_time_step`): below it the
+//!   energy stays bounded over `10^5` steps (`10^4` with `--quick`), with a drift
+//!   (mean of the last tenth minus the first, over `E0`) below `1e-4` required up to
+//!   0.3 of the critical step (formulation 11.3) and reported above; above it the
+//!   blow-up watch stops the run and names the time step;
+//! * `poisson`: `nu` from -0.9 to 0.49 (and the refusal of 0.5 and -1): stable-step
+//!   estimate against the exact step, pivot sweeps, energy drift;
+//! * `bimaterial`: modulus contrast up to `10^6`: estimate against the exact step,
+//!   energy drift, and the cost warning (the soft part is resolved with the stiff
+//!   part's step);
+//! * `rotation`: a driven exact rigid rotation by 360 degrees: the stresses it leaves;
+//! * `impact`: needs contact between automata that are not neighbours in the packing
+//!   (formulation 9.2), which does not exist yet: reported as not available.
+
+use anyhow::{bail, Result};
+use mca_core::error::Error;
+use mca_core::lattice::Lattice;
+use mca_core::material::{IsotropicElastic, StressMode};
+use mca_core::math::{Dim, Real, VectorSpace, D2, D3};
+use mca_core::packing::Packing;
+use mca_core::solver::{critical_time_step, MeanStressScheme, Solver, SolverConfig};
+use mca_core::switching::Never;
+use mca_lattice::{Fcc, Hexagonal, Shape, SpecimenBuilder};
+use mca_models::LinearElastic;
+use nalgebra::{Vector2, Vector3};
+use std::time::Instant;
+
+/// One line of the report.
+struct Line {
+    case: String,
+    status: &'static str,
+    text: String,
+}
+
+/// Small deterministic generator (splitmix64), uniform in `[-1, 1)`.
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> Real {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as Real / (1u64 << 52) as Real - 1.0
+    }
+}
+
+const D0: Real = 1e-3;
+
+fn hex_specimen(n: Real) -> Packing<D2> {
+    let l = Hexagonal::new(D0, D0).unwrap();
+    SpecimenBuilder::new(
+        &l as &dyn Lattice<D2>,
+        Shape::cuboid(Vector2::zeros(), Vector2::new(n * D0, n * D0)),
+    )
+    .build()
+    .unwrap()
+}
+
+fn fcc_specimen(n: Real) -> Packing<D3> {
+    let l = Fcc::new(D0).unwrap();
+    SpecimenBuilder::new(
+        &l as &dyn Lattice<D3>,
+        Shape::cuboid(Vector3::zeros(), Vector3::new(n * D0, n * D0, n * D0)),
+    )
+    .build()
+    .unwrap()
+}
+
+fn config(mode: StressMode, dt: Real) -> SolverConfig {
+    let mut c = SolverConfig::new(mode, dt);
+    c.mean_stress = MeanStressScheme::Converged {
+        tol: 1e-10,
+        max_sweeps: 500,
+    };
+    c.check_every = 10;
+    c
+}
+
+/// Random velocities (`1e-3` of the fastest P-wave) and spins on every automaton.
+fn excite<D: Dim>(s: &mut Solver<D, LinearElastic>, cp: Real, seed: u64) {
+    let mut rng = Rng(seed);
+    for i in 0..s.automata.owned {
+        for k in 0..D::N {
+            s.automata.vel[i].set(k, 1e-3 * cp * rng.uniform());
+        }
+        for k in 0..D::AngVector::len() {
+            s.automata.angvel[i].set(k, 1e-3 * cp / D0 * rng.uniform());
+        }
+    }
+}
+
+/// Outcome of an undamped run.
+struct Run {
+    /// `max |E - E0| / E0`.
+    deviation: Real,
+    /// `(mean of E over the last tenth - mean over the first tenth) / E0`.
+    drift: Real,
+    /// Mean pivot sweeps per step.
+    sweeps: Real,
+    /// The watch's error and its step, if it stopped the run.
+    stopped: Option<(u64, Error)>,
+}
+
+fn run<D: Dim>(s: &mut Solver<D, LinearElastic>, steps: u64) -> Run {
+    let e0 = s.energy_balance();
+    let tenth = (steps / 10).max(1);
+    let (mut first, mut last, mut dev): (Real, Real, Real) = (0.0, 0.0, 0.0);
+    let sweeps0 = s.timers.sweeps;
+    for n in 1..=steps {
+        if let Err(e) = s.advance() {
+            return Run {
+                deviation: Real::INFINITY,
+                drift: Real::INFINITY,
+                sweeps: 0.0,
+                stopped: Some((n, e)),
+            };
+        }
+        let e = s.energy_balance();
+        dev = dev.max((e - e0).abs() / e0);
+        if n <= tenth {
+            first += e / tenth as Real;
+        }
+        if n > steps - tenth {
+            last += e / tenth as Real;
+        }
+    }
+    Run {
+        deviation: dev,
+        drift: (last - first) / e0,
+        sweeps: (s.timers.sweeps - sweeps0) as Real / steps as Real,
+        stopped: None,
+    }
+}
+
+fn dt_sweep(quick: bool, out: &mut Vec<Line>) -> Result<()> {
+    let packing = hex_specimen(6.0);
+    let m = IsotropicElastic::new(70e9, 0.3, 2700.0)?;
+    let mode = StressMode::PlaneStrain;
+    let resp = LinearElastic::single(m);
+    let exact = critical_time_step(&packing, &resp, &Never, config(mode, 1e-9))?;
+    let cp = m.split(mode).p_wave;
+    let probe = Solver::new(&packing, resp.clone(), Never, config(mode, 1e-9))?;
+    let est = probe.stable_time_step();
+    out.push(Line {
+        case: "dt-sweep".into(),
+        status: "info",
+        text: format!(
+            "hexagonal plane strain, {} automata: exact critical step {:.4e} s = {:.3} r0/c_P \
+             ({} mode); stable estimate {:.4e} s = {:.3} of it",
+            packing.len(),
+            exact.dt_crit,
+            exact.dt_crit * cp / D0,
+            if exact.rotational {
+                "rotational"
+            } else {
+                "translational"
+            },
+            est,
+            est / exact.dt_crit
+        ),
+    });
+    let steps = if quick { 10_000 } else { 100_000 };
+    let mut failed = Vec::new();
+    for f in [0.1, 0.3, 0.5, 0.7, 0.9, 0.99, 1.01, 1.1, 1.2] {
+        let mut s = Solver::new(
+            &packing,
+            resp.clone(),
+            Never,
+            config(mode, f * exact.dt_crit),
+        )?;
+        excite(&mut s, cp, 11);
+        let r = run(&mut s, if f < 1.0 { steps } else { 20_000 });
+        let case = format!("dt-sweep {f:.2} dt_crit");
+        match (f < 1.0, r.stopped) {
+            (true, None) => {
+                let ok = r.drift.abs() < 1e-4;
+                out.push(Line {
+                    case,
+                    status: if ok { "holds" } else { "WARNING" },
+                    text: format!(
+                        "{steps} steps: energy bounded, max |E - E0| / E0 = {:.2e} \
+                         (Verlet's (omega dt)^2 / 8 oscillation), drift {:.2e}{}",
+                        r.deviation,
+                        r.drift,
+                        if ok { "" } else { " above 1e-4" }
+                    ),
+                });
+                // Formulation 11.3 claims the 1e-4 drift bound at 0.3 dt_crit; larger
+                // steps are reported, not required.
+                if !ok && f <= 0.3 {
+                    failed.push(format!("drift at {f} dt_crit"));
+                }
+            }
+            (true, Some((n, e))) => {
+                out.push(Line {
+                    case,
+                    status: "FAILED",
+                    text: format!("stable step stopped at step {n}: {e}"),
+                });
+                failed.push(format!("false alarm at {f} dt_crit"));
+            }
+            (false, Some((n, e))) => out.push(Line {
+                case,
+                status: "detected",
+                text: format!("stopped after {n} steps: {e}"),
+            }),
+            (false, None) => {
+                out.push(Line {
+                    case,
+                    status: "FAILED",
+                    text: "unstable step not detected in 20000 steps".into(),
+                });
+                failed.push(format!("no detection at {f} dt_crit"));
+            }
+        }
+    }
+    if !failed.is_empty() {
+        bail!("dt sweep: {}", failed.join(", "));
+    }
+    Ok(())
+}
+
+fn poisson(quick: bool, out: &mut Vec<Line>) -> Result<()> {
+    for nu in [0.5, -1.0] {
+        match IsotropicElastic::new(70e9, nu, 2700.0) {
+            Err(e) => out.push(Line {
+                case: format!("poisson {nu}"),
+                status: "refused",
+                text: e.to_string(),
+            }),
+            Ok(_) => bail!("nu = {nu} was accepted"),
+        }
+    }
+    let packing = fcc_specimen(3.5);
+    let steps = if quick { 1_000 } else { 5_000 };
+    for nu in [-0.9, -0.49, -0.2, 0.0, 0.3, 0.45, 0.49] {
+        let m = IsotropicElastic::new(70e9, nu, 2700.0)?;
+        let mode = StressMode::ThreeD;
+        let resp = LinearElastic::single(m);
+        let exact = critical_time_step(&packing, &resp, &Never, config(mode, 1e-9))?;
+        let sc = m.split(mode);
+        let probe = Solver::new(&packing, resp.clone(), Never, config(mode, 1e-9))?;
+        let est = probe.stable_time_step();
+        let ratio = est / exact.dt_crit;
+        let mut s = Solver::new(&packing, resp, Never, config(mode, 0.6 * est))?;
+        excite(&mut s, sc.p_wave, 3);
+        let r = run(&mut s, steps);
+        let contraction = (0.5 * sc.c).abs() / (1.0 - 0.5 * sc.c).max(1e-12);
+        let mut notes = Vec::new();
+        if contraction > 0.6 {
+            notes.push(format!(
+                "pivot contraction |c/2| / (1 - c/2) = {contraction:.2} (c = {:.2}): slow \
+                 mean-stress convergence",
+                sc.c
+            ));
+        }
+        if nu > 0.45 {
+            notes.push(format!(
+                "nearly incompressible: c_P / c_S = {:.1}; volumetric locking is not treated",
+                sc.p_wave / (m.shear() / m.density).sqrt()
+            ));
+        }
+        let holds = r.stopped.is_none() && ratio < 1.0 && r.drift.abs() < 1e-3;
+        out.push(Line {
+            case: format!("poisson {nu}"),
+            status: if !holds {
+                "FAILED"
+            } else if notes.is_empty() {
+                "holds"
+            } else {
+                "WARNING"
+            },
+            text: format!(
+                "FCC {} automata: estimate / exact step {ratio:.3}; at 0.6 of the estimate \
+                 {steps} steps: max |E - E0| / E0 {:.2e}, drift {:.2e}, {:.1} sweeps/step{}{}",
+                packing.len(),
+                r.deviation,
+                r.drift,
+                r.sweeps,
+                if notes.is_empty() { "" } else { "; " },
+                notes.join("; ")
+            ),
+        });
+        if !holds {
+            bail!(
+                "poisson {nu}: {:?}",
+                r.stopped.map(|(n, e)| format!("{n}: {e}"))
+            );
+        }
+    }
+    Ok(())
+}
+
+fn bimaterial(quick: bool, out: &mut Vec<Line>) -> Result<()> {
+    let mut packing = hex_specimen(7.0);
+    let mid = 3.5 * D0;
+    for (a, m) in packing.materials.iter_mut().enumerate() {
+        *m = (packing.positions[a].x > mid) as u16;
+    }
+    let steps = if quick { 5_000 } else { 50_000 };
+    for contrast in [1e2, 1e4, 1e6] {
+        let stiff = IsotropicElastic::new(200e9, 0.3, 7800.0)?;
+        let soft = IsotropicElastic::new(200e9 / contrast, 0.45, 1200.0)?;
+        let mode = StressMode::PlaneStrain;
+        let resp = LinearElastic::new(vec![stiff, soft])?;
+        let exact = critical_time_step(&packing, &resp, &Never, config(mode, 1e-9))?;
+        let probe = Solver::new(&packing, resp.clone(), Never, config(mode, 1e-9))?;
+        let est = probe.stable_time_step();
+        let soft_alone = 0.5 * D0 / soft.split(mode).p_wave;
+        let mut s = Solver::new(&packing, resp, Never, config(mode, 0.6 * est))?;
+        excite(&mut s, stiff.split(mode).p_wave, 5);
+        let r = run(&mut s, steps);
+        let holds = r.stopped.is_none() && est < exact.dt_crit;
+        out.push(Line {
+            case: format!("bimaterial {contrast:.0e}"),
+            status: if holds { "WARNING" } else { "FAILED" },
+            text: format!(
+                "estimate / exact step {:.3}; {steps} steps at 0.6 of it: max |E - E0| / E0 \
+                 {:.2e}, drift {:.2e}; the soft side is integrated with a step {:.1e} of its \
+                 own (cost)",
+                est / exact.dt_crit,
+                r.deviation,
+                r.drift,
+                0.6 * est / soft_alone
+            ),
+        });
+        if !holds {
+            bail!("bimaterial {contrast}: not stable");
+        }
+    }
+    Ok(())
+}
+
+fn rotation(quick: bool, out: &mut Vec<Line>) -> Result<()> {
+    let packing = fcc_specimen(4.0);
+    let m = IsotropicElastic::new(70e9, 0.3, 2700.0)?;
+    let mode = StressMode::ThreeD;
+    let cp = m.split(mode).p_wave;
+    let dt = 0.3 * D0 / cp;
+    let mut s = Solver::new(&packing, LinearElastic::single(m), Never, config(mode, dt))?;
+    for i in 0..s.automata.len() {
+        s.automata.inv_mass[i] = 0.0;
+        s.automata.inertia[i] = Real::INFINITY;
+    }
+    let steps: u64 = if quick { 2_000 } else { 20_000 };
+    let axis = Vector3::new(1.0, 2.0, 3.0).normalize();
+    let theta = 2.0 * std::f64::consts::PI / steps as Real;
+    let n = s.automata.owned;
+    let c = s.automata.pos.iter().fold(Vector3::zeros(), |a, p| a + p) / n as Real;
+    let arm: Vec<Vector3<Real>> = s.automata.pos.iter().map(|p| p - c).collect();
+    for k in 1..=steps {
+        let rot = nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(axis),
+            theta * k as Real,
+        );
+        for i in 0..n {
+            let target = c + rot * arm[i];
+            s.automata.vel[i] = (target - s.automata.pos[i]) / dt;
+            s.automata.angvel[i] = axis * (theta / dt);
+        }
+        s.advance()?;
+    }
+    let two_g = 2.0 * m.shear();
+    let worst = (0..n)
+        .map(|i| s.automata.stress[i].norm())
+        .fold(0.0, Real::max);
+    // Each pair's specific forces grow by at most the chord error of the driven
+    // positions, (theta - 2 sin(theta / 2)) 2G a step; the average stress weighs them
+    // with S q0 / Omega, which sums to 3, so |sigma|_F <= 3 max |f|.
+    let bound = steps as Real * (theta - 2.0 * (0.5 * theta).sin());
+    let holds = worst / two_g <= 3.0 * bound + 1e-12;
+    out.push(Line {
+        case: "rotation 360 deg".into(),
+        status: if holds { "holds" } else { "FAILED" },
+        text: format!(
+            "FCC {n} automata driven through a full turn in {steps} steps about an oblique \
+             axis: largest stress {:.2e} of 2G (per pair at most n (theta - 2 sin(theta/2)) = \
+             {bound:.2e}); a free spin carries real centrifugal stress and is not a rigid \
+             motion test",
+            worst / two_g
+        ),
+    });
+    if !holds {
+        bail!("rigid rotation left stress {:.3e} of 2G", worst / two_g);
+    }
+    Ok(())
+}
+
+/// Runs the stress tests and prints the report; fails when something that must hold
+/// does not.
+pub fn main(quick: bool) -> Result<()> {
+    let mut out = Vec::new();
+    let mut failures = Vec::new();
+    type Case = fn(bool, &mut Vec<Line>) -> Result<()>;
+    let cases: [(&str, Case); 4] = [
+        ("dt-sweep", dt_sweep),
+        ("poisson", poisson),
+        ("bimaterial", bimaterial),
+        ("rotation", rotation),
+    ];
+    for (name, case) in cases {
+        let t = Instant::now();
+        if let Err(e) = case(quick, &mut out) {
+            failures.push(format!("{name}: {e}"));
+        }
+        out.push(Line {
+            case: name.into(),
+            status: "info",
+            text: format!("{:.1} s", t.elapsed().as_secs_f64()),
+        });
+    }
+    out.push(Line {
+        case: "impact".into(),
+        status: "n/a",
+        text: "not available: automata that are not neighbours in the packing never come \
+               into contact (formulation 9.2 is not implemented), so a projectile passes \
+               through its target"
+            .into(),
+    });
+    for l in &out {
+        println!("{:<24} {:<9} {}", l.case, l.status, l.text);
+    }
+    if !failures.is_empty() {
+        bail!("stability verification failed: {}", failures.join("; "));
+    }
+    Ok(())
+}
