@@ -389,8 +389,8 @@ fn rotation(quick: bool, out: &mut Vec<Line>) -> Result<()> {
             &nalgebra::Unit::new_normalize(axis),
             theta * k as Real,
         );
-        for i in 0..n {
-            let target = c + rot * arm[i];
+        for (i, a) in arm.iter().enumerate() {
+            let target = c + rot * a;
             s.automata.vel[i] = (target - s.automata.pos[i]) / dt;
             s.automata.angvel[i] = axis * (theta / dt);
         }

@@ -185,8 +185,8 @@ pub struct StepEstimate {
 /// * rotation, through the shear law (sliding `(q_i theta_i + q_j theta_j) x n`,
 ///   stiffness `k (I - n n)`) and the couples (`k_b (I - n n) + k_t n n` on
 ///   `theta_j - theta_i`): Gershgorin on the rotational rows,
-///   `omega_R^2 = lambda_max(sum_j (k q_i^2 + k_b) (I - n n) + k_t n n) / J_i
-///   + sum_j max(|k q_i q_j - k_b|, k_t) / sqrt(J_i J_j)` (in 2D the rotation is about
+///   `omega_R^2 = lambda_max(sum_j (k q_i^2 + k_b) (I - n n) + k_t n n) / J_i +
+///   sum_j max(|k q_i q_j - k_b|, k_t) / sqrt(J_i J_j)` (in 2D the rotation is about
 ///   `z` only and the projector is 1); the shear and bending terms couple the two
 ///   spins with opposite signs, so their off-diagonal parts partly cancel.
 ///

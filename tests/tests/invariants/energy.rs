@@ -9,7 +9,7 @@
 
 use crate::support::*;
 use mca_core::material::StressMode;
-use mca_core::math::{Dim, Real, VectorSpace};
+use mca_core::math::{Real, VectorSpace};
 use mca_core::response::ResponseFunction;
 use mca_core::solver::{MeanStressScheme, Solver};
 use mca_core::switching::SwitchingCriterion;

@@ -12,6 +12,9 @@
 //! * Numerical stability: [`stable_dt`] (the stable-step estimate against the exact
 //!   critical step of small systems), [`watch`] (blow-up detection).
 
+// Index loops mirror the component formulas of the formulation.
+#![allow(clippy::needless_range_loop)]
+
 mod lattice;
 
 mod support;

@@ -20,9 +20,9 @@ use mca_lattice::{Fcc, Hcp, Hexagonal, Sc, Shape, SpecimenBuilder, Square};
 use mca_models::LinearElastic;
 use nalgebra::{Vector2, Vector3};
 use proptest::prelude::*;
+pub use proptest::prop_assert;
 use proptest::test_runner::Config;
 pub use proptest::test_runner::TestCaseError;
-pub use proptest::{prop_assert, prop_assert_eq};
 
 /// Result of one property check.
 pub type TestResult = Result<(), TestCaseError>;

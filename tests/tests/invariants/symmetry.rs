@@ -24,7 +24,7 @@
 
 use crate::support::*;
 use mca_core::material::StressMode;
-use mca_core::math::{Dim, Real, SymTensor, VectorSpace};
+use mca_core::math::{Real, SymTensor, VectorSpace};
 use mca_core::solver::MeanStressScheme;
 
 /// Relaxation step limit.

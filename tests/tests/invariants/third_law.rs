@@ -6,7 +6,7 @@
 
 use crate::support::*;
 use mca_core::material::StressMode;
-use mca_core::math::{Dim, Real, VectorSpace};
+use mca_core::math::{Real, VectorSpace};
 
 /// Steps checked after the random start.
 const STEPS: u64 = 8;
