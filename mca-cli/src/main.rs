@@ -83,6 +83,10 @@ enum Command {
         /// Write a plot per case (measured curve against the analytic line) here.
         #[arg(long)]
         plots: Option<PathBuf>,
+        /// Run the numerical stability stress tests instead (time step sweep, extreme
+        /// Poisson ratios, modulus contrast, large rigid rotations).
+        #[arg(long)]
+        stability: bool,
     },
     /// Write a starter scene.
     New {
@@ -184,7 +188,9 @@ fn dispatch(cmd: Command) -> Result<()> {
             filter,
             dump_scenes,
             plots,
+            stability,
         } => match dump_scenes {
+            _ if stability => verify::stability::main(quick),
             Some(dir) => verify::dump_scenes(quick, filter.as_deref(), &dir),
             None => verify::main(quick, json.as_deref(), filter.as_deref(), plots.as_deref()),
         },

@@ -13,6 +13,7 @@ mod plastic_paths;
 mod static_cases;
 
 pub use figure::Figure;
+pub mod stability;
 
 use anyhow::Result;
 use serde::Serialize;
