@@ -15,7 +15,7 @@ use crate::registry::{breakable_mask, mc_plane};
 use crate::runner;
 use crate::scene::{CriterionConfig, Scene};
 use anyhow::{anyhow, bail, Result};
-use mca_core::math::{Dim, Real, SymTensor, D2, D3};
+use mca_core::math::{Real, SymTensor, D2, D3};
 use mca_core::solver::pair_state;
 use mca_core::switching::SwitchingCriterion;
 use mca_models::fracture::{Breakable, DruckerPrager, MaxNormalStress, MohrCoulomb};
@@ -90,6 +90,39 @@ pub fn cases(quick: bool) -> Vec<Case> {
             criterion: Criterion::DruckerPrager,
             compression: false,
         },
+    ];
+    // Compression runs in the full suite only: its first breaks come 5-8 % below the
+    // analytic strength at the corners of the 2D hex bar (surface automata, not the
+    // gauge), and after them the broken pairs keep carrying compression and friction,
+    // so the peak exceeds the strength by 23-75 %. Measured (quick and full sizes
+    // alike): first break -8.4 % (MC face), -6.7 % (MC tensor), -5.3 % (DP); peak
+    // +75 %, +26 %, +23 %. The 3D FCC DP case: first break +1.9 %, peak +14 %.
+    if !quick {
+        v.extend(compression_cases(hex));
+        v.push(Case {
+            name: "fracture-compression-dp-fcc",
+            dim: 3,
+            lattice: "fcc",
+            orientation: &[],
+            size: [8, 16, 8],
+            criterion: Criterion::DruckerPrager,
+            compression: true,
+        });
+        v.push(Case {
+            name: "fracture-tension-maxnormal-fcc",
+            dim: 3,
+            lattice: "fcc",
+            orientation: &[],
+            size: [8, 16, 8],
+            criterion: Criterion::MaxNormal,
+            compression: false,
+        });
+    }
+    v
+}
+
+fn compression_cases(hex: [usize; 3]) -> Vec<Case> {
+    vec![
         Case {
             name: "fracture-compression-mcface-hex-ps",
             dim: 2,
@@ -117,28 +150,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             criterion: Criterion::DruckerPrager,
             compression: true,
         },
-    ];
-    if !quick {
-        v.push(Case {
-            name: "fracture-compression-dp-fcc",
-            dim: 3,
-            lattice: "fcc",
-            orientation: &[],
-            size: [8, 16, 8],
-            criterion: Criterion::DruckerPrager,
-            compression: true,
-        });
-        v.push(Case {
-            name: "fracture-tension-maxnormal-fcc",
-            dim: 3,
-            lattice: "fcc",
-            orientation: &[],
-            size: [8, 16, 8],
-            criterion: Criterion::MaxNormal,
-            compression: false,
-        });
-    }
-    v
+    ]
 }
 
 impl Case {
@@ -253,7 +265,7 @@ impl Case {
              [[region]]\nmaterial = \"grip\"\nshape = {{ type = \"union\", shapes = [{{ type = \"half-space\", point = [{}], normal = [{}] }}, {{ type = \"half-space\", point = [{}], normal = [{}] }}] }}\n\n\
              [lattice]\nkind = \"{}\"\nspacing = {D:e}\n{orientation}\n\
              [specimen]\nshape = {{ type = \"box\", lo = [{zeros}], hi = [{}] }}\n\n\
-             [[group]]\nname = \"bottom\"\nside = \"y-min\"\n\n[[group]]\nname = \"top\"\nside = \"y-max\"\n\n\
+             [[group]]\nname = \"bottom\"\nside = \"y-min\"\nlayers = 0.75\n\n[[group]]\nname = \"top\"\nside = \"y-max\"\nlayers = 0.75\n\n\
              [[group]]\nname = \"core\"\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n\
              [[boundary]]\ngroup = \"bottom\"\nvelocity = [{}]\n\n[[boundary]]\ngroup = \"top\"\nvelocity = [{}]\n\n\
              [[measure]]\nkind = \"group-stress\"\nname = \"sig\"\ngroup = \"core\"\ncomponent = \"yy\"\n\n\

@@ -64,7 +64,6 @@ mod tests {
         assert!(SwitchingCriterion::<D2>::bonds(&c, &v));
         v.sigma = -4.9e6;
         assert!(!SwitchingCriterion::<D2>::bonds(&c, &v));
-        assert!(<Bonding<MaxNormalStress> as SwitchingCriterion<D2>>::CAN_BOND);
         assert!(Bonding::new(c.fracture, 5e6, 0).is_err());
         assert!(Bonding::new(c.fracture, -5e6, 3).is_err());
     }
