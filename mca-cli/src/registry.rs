@@ -264,3 +264,43 @@ pub fn check(scene: &Scene) -> Result<SceneInfo> {
         (_, Outcome::Ran(_)) => unreachable!("a check job checks"),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fracture(text: &str) -> Result<FractureConfig> {
+        Ok(toml::from_str(text)?)
+    }
+
+    #[test]
+    fn fracture_table_errors_are_clear() {
+        let e = mc_plane(Some("edge")).unwrap_err().to_string();
+        assert!(e.contains("\"face\" or \"tensor\""), "{e}");
+        let f = fracture(
+            "criterion = { kind = \"max-normal-stress\", tensile_strength = 1e6 }\n\
+             materials = [\"rok\"]\n",
+        )
+        .unwrap();
+        let e = breakable_mask(&f, &["rock".into(), "grip".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`rok`") && e.contains("rock, grip"), "{e}");
+        let f = fracture(
+            "criterion = { kind = \"max-normal-stress\", tensile_strength = 1e6 }\n\
+             materials = [\"grip\"]\n",
+        )
+        .unwrap();
+        assert_eq!(
+            breakable_mask(&f, &["rock".into(), "grip".into()]).unwrap(),
+            vec![false, true]
+        );
+        assert!(fracture("criterion = { kind = \"griffith\" }\n").is_err());
+        assert!(fracture(
+            "criterion = { kind = \"drucker-prager\", compressive_strength = 1e6 }\n"
+        )
+        .is_err());
+        let e = MaxNormalStress::new(-1.0).unwrap_err().to_string();
+        assert!(e.contains("tensile strength"), "{e}");
+    }
+}
