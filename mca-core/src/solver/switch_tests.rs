@@ -4,6 +4,7 @@ use super::*;
 use crate::material::IsotropicElastic;
 use crate::math::D2;
 use crate::packing::PairGeometry;
+use crate::solver::Damping;
 use crate::switching::PairView;
 
 struct Elastic(IsotropicElastic);
@@ -311,4 +312,77 @@ fn fracture_keeps_the_energy_balance() {
     assert!(drift <= 1e-3 * k0, "balance drift {drift} J of {k0} J");
     let mech = s.kinetic_energy() + s.energy.pair_work;
     assert!(mech <= k0 - s.energy.fracture * (1.0 - 1e-6) + 1e-6 * k0);
+}
+
+/// A block pressed on a plate through an unlinked interface, then dragged sideways:
+/// it starts to slide when the tangential force reaches `mu` times the normal force
+/// and keeps sliding at that ratio (formulation 9.1; 5 %). (With `mu_s > mu_k` the
+/// elastic block stick-slips between the two limits; the two-automaton test above
+/// checks both limits.)
+#[test]
+fn block_slides_at_mu_times_the_normal_force() {
+    let (nx, ny) = (6, 4);
+    let packing = square(nx, ny);
+    let dt = 5e-8;
+    let mu = 0.45;
+    let mut cfg = SolverConfig::new(StressMode::PlaneStress, dt);
+    cfg.friction = Friction::new(mu, mu).unwrap();
+    cfg.damping = Damping {
+        local: 0.3,
+        viscous: 0.0,
+    };
+    let mut s = Solver::new(&packing, Elastic(al()), Stretch(Real::INFINITY), cfg).unwrap();
+    // The interface: vertical pairs between rows 1 and 2.
+    for k in 0..s.pairs.len() {
+        let [i, j] = s.pairs.ij[k];
+        if i as usize / nx == 1 && j as usize / nx == 2 {
+            s.pairs.state[k] = pair_state::UNLINKED;
+        }
+    }
+    let row = |y: usize| (0..nx as u32).map(|x| y as u32 * nx as u32 + x).collect();
+    s.add_velocity_bc(VelocityBc {
+        name: "plate".into(),
+        group: row(0),
+        components: vec![Some(Profile::Constant(0.0)), Some(Profile::Constant(0.0))],
+        fix_rotation: true,
+    })
+    .unwrap();
+    let (vy, t1) = (0.01, 3e-5);
+    let (vx, t2, ramp) = (0.01, 6e-5, 1e-5);
+    s.add_velocity_bc(VelocityBc {
+        name: "block".into(),
+        group: row(ny - 1),
+        components: vec![
+            Some(Profile::Table(vec![[0.0, 0.0], [t2, 0.0], [t2 + ramp, vx]])),
+            Some(Profile::Table(vec![
+                [0.0, -vy],
+                [t1, -vy],
+                [t1 + ramp, 0.0],
+            ])),
+        ],
+        fix_rotation: true,
+    })
+    .unwrap();
+    let steps = ((t2 + 4e-4) / dt) as usize;
+    let mut peak: Real = 0.0;
+    let mut late = Vec::new();
+    for n in 0..steps {
+        s.advance().unwrap();
+        let r = s.reactions[1];
+        let (rx, ry) = (D2::component(&r, 0).abs(), D2::component(&r, 1).abs());
+        if s.time > t2 {
+            peak = peak.max(rx / ry);
+        }
+        if n > 3 * steps / 4 {
+            late.push(rx / ry);
+        }
+    }
+    let sliding = late.iter().sum::<Real>() / late.len() as Real;
+    let slid = (0..s.pairs.len())
+        .filter(|&k| s.pairs.state[k] == pair_state::SLIDING)
+        .count();
+    assert_eq!(slid, nx, "every interface contact slides");
+    eprintln!("block on plate: peak {peak:.4}, sliding {sliding:.4}, mu {mu}");
+    assert!((peak - mu).abs() <= 0.05 * mu, "peak ratio {peak}");
+    assert!((sliding - mu).abs() <= 0.05 * mu, "sliding ratio {sliding}");
 }
