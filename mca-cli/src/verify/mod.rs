@@ -5,6 +5,7 @@
 //! JSON: `{"cases":[{"name","dimension","lattice","quantity","expected","measured",
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
+mod critical_step;
 mod elastic;
 mod plastic;
 mod static_cases;
@@ -115,6 +116,12 @@ pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
     for case in static_cases::cases(quick) {
         let name = format!("{}-static", case.name);
         if filter.is_some_and(|f| !name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in critical_step::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
         out.extend(case.run()?);
