@@ -118,6 +118,7 @@
 
 mod eigen;
 mod model;
+mod ordering;
 mod sparse;
 mod static_solve;
 

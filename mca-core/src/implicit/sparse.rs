@@ -232,8 +232,14 @@ impl core::fmt::Debug for Factorization {
 }
 
 impl Factorization {
-    /// Factors `a` (square, symmetric for `LDL^T`).
+    /// Factors `a` (square, symmetric for `LDL^T`) with the AMD ordering.
     pub fn new(a: &SparseMatrix, kind: FactorKind) -> Result<Self> {
+        Self::with_order(a, kind, None)
+    }
+
+    /// Factors `a` with an elimination order for `LDL^T` (`order[k]` is the unknown
+    /// eliminated `k`-th; `None`: AMD). `LU` always orders itself.
+    pub fn with_order(a: &SparseMatrix, kind: FactorKind, order: Option<&[usize]>) -> Result<Self> {
         let scale: Vec<Real> = a
             .diagonal()
             .iter()
@@ -247,7 +253,7 @@ impl Factorization {
             })
             .collect();
         if kind != FactorKind::Lu {
-            match Self::ldlt(a, &scale) {
+            match Self::ldlt(a, &scale, order) {
                 Ok(inner) => {
                     return Ok(Factorization {
                         inner,
@@ -268,15 +274,32 @@ impl Factorization {
         })
     }
 
-    fn ldlt(a: &SparseMatrix, scale: &[Real]) -> Result<Inner> {
+    fn ldlt(a: &SparseMatrix, scale: &[Real], order: Option<&[usize]>) -> Result<Inner> {
         let m = a.to_faer(scale, true)?;
-        let symbolic = factorize_symbolic_cholesky(
-            m.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| faer_error("symbolic LDLT", e))?;
+        let (fwd, inv) = match order {
+            Some(o) => {
+                if o.len() != a.n {
+                    return Err(faer_error("ordering", "wrong length"));
+                }
+                let mut inv = vec![usize::MAX; a.n];
+                for (k, &i) in o.iter().enumerate() {
+                    inv[i] = k;
+                }
+                if inv.contains(&usize::MAX) {
+                    return Err(faer_error("ordering", "not a permutation"));
+                }
+                (o.to_vec(), inv)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let ordering = if order.is_some() {
+            SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(&fwd, &inv, a.n))
+        } else {
+            SymmetricOrdering::Amd
+        };
+        let symbolic =
+            factorize_symbolic_cholesky(m.symbolic(), Side::Lower, ordering, Default::default())
+                .map_err(|e| faer_error("symbolic LDLT", e))?;
         let mut values = vec![0.0; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::try_new(

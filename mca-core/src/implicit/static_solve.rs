@@ -194,7 +194,23 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
         }
         let a_ff = tangent.matrix.principal(&free);
         let t1 = Instant::now();
-        let fact = Factorization::new(&a_ff, kind)?;
+        // Nested dissection of the automata, each automaton's free components and its
+        // pivot together.
+        let mut order = Vec::with_capacity(free.len());
+        let nd = model.dofs_per_automaton();
+        for a in model.nested_dissection() {
+            for k in 0..nd {
+                let q = pos[a * nd + k];
+                if q != usize::MAX {
+                    order.push(q);
+                }
+            }
+            let s = tangent.pivot_slot[a];
+            if s != u32::MAX {
+                order.push(pos[nm + s as usize]);
+            }
+        }
+        let fact = Factorization::with_order(&a_ff, kind, Some(&order))?;
         let factor_seconds = t1.elapsed().as_secs_f64();
         Ok(StaticProblem {
             model,
