@@ -242,6 +242,7 @@ pub fn run<D: SceneDim>(built: &Built<D>, opts: &RunOptions, load_steps: u64) ->
     if let Some(f) = frames.as_mut() {
         f.write(&solver, false)?;
     }
+    let mut last_report = None;
     let mut worst_support: Real = 0.0;
     let mut reaction_scale: Real = 0.0;
     for k in 1..=load_steps {
@@ -258,6 +259,7 @@ pub fn run<D: SceneDim>(built: &Built<D>, opts: &RunOptions, load_steps: u64) ->
             }
         }
         fill(&mut solver, &sol, &ld, k, t);
+        last_report = Some(sol.report.clone());
         let last = k == load_steps;
         record(&solver, &mut rows)?;
         if let Some(f) = frames.as_mut() {
@@ -290,6 +292,17 @@ pub fn run<D: SceneDim>(built: &Built<D>, opts: &RunOptions, load_steps: u64) ->
             problem.method(),
             problem.supports().len()
         );
+        if let Some(r) = last_report {
+            println!(
+                "  assembly {:.3} s, factorization {:.3} s, one load step {:.3} s, \
+                 residual {:.1e}; total {:.3} s",
+                r.assemble_seconds,
+                r.factor_seconds,
+                r.solve_seconds,
+                r.residual,
+                start.elapsed().as_secs_f64()
+            );
+        }
     }
     let series = Series { columns, rows };
     let mut plots = Vec::new();

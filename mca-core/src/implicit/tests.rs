@@ -463,3 +463,38 @@ fn critical_step_matches_dense_eigenvalue() {
         ct.lambda_max
     );
 }
+
+/// Tension of an SC bar driven along y only: the automatic supports remove the free
+/// rigid modes (translations x, z and the rotation about y) and carry no force; the
+/// end reactions balance; without supports the problem is refused, naming a mode.
+#[test]
+fn automatic_supports_carry_nothing() {
+    let (n, d) = (4, 1e-3);
+    let p = cubic(n, d);
+    let model = LinearModel::new(&p, &materials()[..1], StressMode::ThreeD, [1.0, 1.0]).unwrap();
+    let layer = |y: usize| -> Vec<u32> {
+        (0..p.len())
+            .filter(|&a| (a / n) % n == y)
+            .map(|a| a as u32)
+            .collect()
+    };
+    let cons = [
+        Constraint::displacement("bottom", layer(0), vec![None, Some(0.0), None]),
+        Constraint::displacement("top", layer(n - 1), vec![None, Some(1e-7), None]),
+    ];
+    let err = model.solve_static(&cons, &[]).unwrap_err().to_string();
+    assert!(err.contains("rigid-body mode"), "{err}");
+    let problem = StaticProblem::new(&model, &cons, FactorKind::Auto, true).unwrap();
+    assert_eq!(problem.supports().len(), 3);
+    let sol = problem.solve(&cons, &[]).unwrap();
+    let r = sol.reactions[1][1];
+    assert!(r > 0.0);
+    assert!(
+        sol.support_reaction < 1e-9 * r,
+        "{} vs {r}",
+        sol.support_reaction
+    );
+    assert!((sol.reactions[0][1] + r).abs() < 1e-9 * r);
+    // Stored energy = work of the prescribed displacement: r u / 2.
+    assert!((sol.energy - 0.5 * r * 1e-7).abs() < 1e-9 * sol.energy);
+}
