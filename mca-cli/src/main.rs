@@ -118,7 +118,13 @@ fn dispatch(cmd: Command) -> Result<()> {
                 &out.join("summary.json"),
                 serde_json::to_string_pretty(&summary)?.as_bytes(),
             )?;
-            if !quiet {
+            if !quiet && info.solver == "static" {
+                println!(
+                    "Static solution in {:.3} s for {} load steps with {} automata",
+                    report.wall_s, report.steps, report.automata
+                );
+                println!("wrote {}", out.display());
+            } else if !quiet {
                 println!(
                     "Loop time of {:.3} s for {} steps with {} automata: {:.3e} automaton-steps/s",
                     report.wall_s,

@@ -133,7 +133,7 @@ pub fn cases(quick: bool, filter: Option<&str>) -> Result<Vec<CaseResult>> {
 pub fn main(quick: bool, json: Option<&Path>, filter: Option<&str>) -> Result<()> {
     let results = cases(quick, filter)?;
     println!(
-        "{:<34} {:<16} {:<6} {:<16} {:>13} {:>13} {:>9} {:>7} {:>6} {:>8}",
+        "{:<34} {:<16} {:<6} {:<16} {:>13} {:>13} {:>9} {:>7} {:>6} {:>8} {:<8}",
         "case",
         "dimension",
         "lat",
@@ -143,11 +143,12 @@ pub fn main(quick: bool, json: Option<&Path>, filter: Option<&str>) -> Result<()
         "rel_err",
         "tol",
         "ok",
-        "automata"
+        "automata",
+        "solver"
     );
     for r in &results {
         println!(
-            "{:<34} {:<16} {:<6} {:<16} {:>13.5e} {:>13.5e} {:>9.2e} {:>7} {:>6} {:>8}",
+            "{:<34} {:<16} {:<6} {:<16} {:>13.5e} {:>13.5e} {:>9.2e} {:>7} {:>6} {:>8} {:<8}",
             r.name,
             r.dimension,
             r.lattice,
@@ -157,7 +158,8 @@ pub fn main(quick: bool, json: Option<&Path>, filter: Option<&str>) -> Result<()
             r.rel_error,
             r.tolerance.map_or("-".to_string(), |t| format!("{t:.0e}")),
             if r.passed { "yes" } else { "NO" },
-            r.automata
+            r.automata,
+            r.solver
         );
     }
     if let Some(path) = json {
