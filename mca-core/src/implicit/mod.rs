@@ -56,9 +56,10 @@
 //! *quasi-definite*; such matrices have an `LDL^T` factorization without pivoting for
 //! every symmetric ordering (Vanderbei 1995). For `c < 0` (`nu < 0`) the whole
 //! augmented matrix is positive definite. The solver therefore uses faer's sparse
-//! `LDL^T` (AMD ordering) on the symmetrically equilibrated matrix, with iterative
-//! refinement, and falls back to sparse `LU` only if `LDL^T` fails (possible in
-//! principle for specimens mixing `nu > 0` and `nu < 0`, where `N` is indefinite).
+//! `LDL^T` (nested-dissection order for the static problem, AMD otherwise) on the
+//! symmetrically equilibrated matrix, with iterative refinement, and falls back to
+//! sparse `LU` only if `LDL^T` fails (possible in principle for specimens mixing
+//! `nu > 0` and `nu < 0`, where `N` is indefinite).
 //! Plain Cholesky (`LL^T`) does not apply: the matrix is indefinite.
 //!
 //! # API
@@ -70,7 +71,11 @@
 //!   [`Tangent::condensed_dense`] gives `K` itself for small systems;
 //! * [`LinearModel::solve_static`] with [`Constraint`]s and [`Load`]s ->
 //!   [`StaticSolution`]: displacements, rotations, pivots, pair forces, automaton
-//!   stresses, reactions;
+//!   stresses, reactions, stored energy;
+//! * [`StaticProblem`]: one factorization for many load steps (same prescribed
+//!   components, new values), optional statically determinate supports for the
+//!   rigid-body modes the constraints leave free; the elimination order is a geometric
+//!   nested dissection ([`LinearModel::nested_dissection`]);
 //! * [`LinearModel::critical_time_step`]: `dt_crit = 2 / sqrt(lambda_max)` of
 //!   `M^-1/2 K M^-1/2` by restarted Lanczos ([`largest_eigenvalue`]).
 //!

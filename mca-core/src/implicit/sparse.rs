@@ -8,9 +8,9 @@
 //! [`Factorization`] equilibrates the matrix symmetrically (`D A D` with
 //! `D = |diag A|^-1/2`, which keeps symmetry and brings translations, rotations and
 //! pivot unknowns of very different units to one scale), then factors it by a sparse
-//! `LDL^T` (AMD ordering, no pivoting: exact for the quasi-definite augmented MCA
-//! system, see the module docs of [`crate::implicit`]) or, on request or when `LDL^T`
-//! fails, by a sparse `LU` with partial pivoting.
+//! `LDL^T` (AMD or a given elimination order, no pivoting: exact for the
+//! quasi-definite augmented MCA system, see the module docs of [`crate::implicit`])
+//! or, on request or when `LDL^T` fails, by a sparse `LU` with partial pivoting.
 
 use crate::error::{Error, Result};
 use crate::math::Real;
@@ -200,7 +200,7 @@ fn faer_error(what: &str, e: impl core::fmt::Debug) -> Error {
 /// Which factorization to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum FactorKind {
-    /// Sparse `LDL^T` without pivoting (AMD ordering), LU if it fails. The default:
+    /// Sparse `LDL^T` without pivoting (AMD or the given order), LU if it fails. The default:
     /// the augmented MCA matrix is symmetric and quasi-definite.
     #[default]
     Auto,
