@@ -168,7 +168,7 @@ fn dispatch(cmd: Command) -> Result<()> {
             .map_err(|e| src.annotate(e))?;
             summary::write(&out, &sc, &info, &report)?;
             if !quiet {
-                summary::print(&out, &report);
+                summary::print(&out, &info, &report);
             }
             Ok(())
         }

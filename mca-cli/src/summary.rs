@@ -52,7 +52,15 @@ pub fn write(out: &Path, scene: &Scene, info: &SceneInfo, report: &RunReport) ->
 }
 
 /// Prints the loop time, the phase timers and what was written.
-pub fn print(out: &Path, report: &RunReport) {
+pub fn print(out: &Path, info: &SceneInfo, report: &RunReport) {
+    if info.solver == "static" {
+        println!(
+            "Static solution in {:.3} s for {} load steps with {} automata",
+            report.wall_s, report.steps, report.automata
+        );
+        println!("wrote {}", out.display());
+        return;
+    }
     if let Some(p) = &report.restarted_from {
         println!(
             "continued from {} at step {}",

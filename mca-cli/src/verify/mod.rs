@@ -5,6 +5,7 @@
 //! JSON: `{"cases":[{"name","dimension","lattice","quantity","expected","measured",
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
+mod critical_step;
 mod elastic;
 mod figure;
 mod fracture;
@@ -150,6 +151,12 @@ pub fn cases(
         }
         out.extend(case.run()?);
     }
+    for case in critical_step::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
     Ok(out)
 }
 
@@ -167,7 +174,7 @@ pub fn main(
         println!("wrote {} plots into {}", written.len(), dir.display());
     }
     println!(
-        "{:<34} {:<16} {:<6} {:<16} {:>13} {:>13} {:>9} {:>7} {:>6} {:>8}",
+        "{:<34} {:<16} {:<6} {:<16} {:>13} {:>13} {:>9} {:>7} {:>6} {:>8} {:<8}",
         "case",
         "dimension",
         "lat",
@@ -177,11 +184,12 @@ pub fn main(
         "rel_err",
         "tol",
         "ok",
-        "automata"
+        "automata",
+        "solver"
     );
     for r in &results {
         println!(
-            "{:<34} {:<16} {:<6} {:<16} {:>13.5e} {:>13.5e} {:>9.2e} {:>7} {:>6} {:>8}",
+            "{:<34} {:<16} {:<6} {:<16} {:>13.5e} {:>13.5e} {:>9.2e} {:>7} {:>6} {:>8} {:<8}",
             r.name,
             r.dimension,
             r.lattice,
@@ -191,7 +199,8 @@ pub fn main(
             r.rel_error,
             r.tolerance.map_or("-".to_string(), |t| format!("{t:.0e}")),
             if r.passed { "yes" } else { "NO" },
-            r.automata
+            r.automata,
+            r.solver
         );
     }
     if let Some(path) = json {

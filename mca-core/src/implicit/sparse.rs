@@ -8,9 +8,9 @@
 //! [`Factorization`] equilibrates the matrix symmetrically (`D A D` with
 //! `D = |diag A|^-1/2`, which keeps symmetry and brings translations, rotations and
 //! pivot unknowns of very different units to one scale), then factors it by a sparse
-//! `LDL^T` (AMD ordering, no pivoting: exact for the quasi-definite augmented MCA
-//! system, see the module docs of [`crate::implicit`]) or, on request or when `LDL^T`
-//! fails, by a sparse `LU` with partial pivoting.
+//! `LDL^T` (AMD or a given elimination order, no pivoting: exact for the
+//! quasi-definite augmented MCA system, see the module docs of [`crate::implicit`])
+//! or, on request or when `LDL^T` fails, by a sparse `LU` with partial pivoting.
 
 use crate::error::{Error, Result};
 use crate::math::Real;
@@ -200,7 +200,7 @@ fn faer_error(what: &str, e: impl core::fmt::Debug) -> Error {
 /// Which factorization to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum FactorKind {
-    /// Sparse `LDL^T` without pivoting (AMD ordering), LU if it fails. The default:
+    /// Sparse `LDL^T` without pivoting (AMD or the given order), LU if it fails. The default:
     /// the augmented MCA matrix is symmetric and quasi-definite.
     #[default]
     Auto,
@@ -232,8 +232,14 @@ impl core::fmt::Debug for Factorization {
 }
 
 impl Factorization {
-    /// Factors `a` (square, symmetric for `LDL^T`).
+    /// Factors `a` (square, symmetric for `LDL^T`) with the AMD ordering.
     pub fn new(a: &SparseMatrix, kind: FactorKind) -> Result<Self> {
+        Self::with_order(a, kind, None)
+    }
+
+    /// Factors `a` with an elimination order for `LDL^T` (`order[k]` is the unknown
+    /// eliminated `k`-th; `None`: AMD). `LU` always orders itself.
+    pub fn with_order(a: &SparseMatrix, kind: FactorKind, order: Option<&[usize]>) -> Result<Self> {
         let scale: Vec<Real> = a
             .diagonal()
             .iter()
@@ -247,7 +253,7 @@ impl Factorization {
             })
             .collect();
         if kind != FactorKind::Lu {
-            match Self::ldlt(a, &scale) {
+            match Self::ldlt(a, &scale, order) {
                 Ok(inner) => {
                     return Ok(Factorization {
                         inner,
@@ -268,15 +274,32 @@ impl Factorization {
         })
     }
 
-    fn ldlt(a: &SparseMatrix, scale: &[Real]) -> Result<Inner> {
+    fn ldlt(a: &SparseMatrix, scale: &[Real], order: Option<&[usize]>) -> Result<Inner> {
         let m = a.to_faer(scale, true)?;
-        let symbolic = factorize_symbolic_cholesky(
-            m.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| faer_error("symbolic LDLT", e))?;
+        let (fwd, inv) = match order {
+            Some(o) => {
+                if o.len() != a.n {
+                    return Err(faer_error("ordering", "wrong length"));
+                }
+                let mut inv = vec![usize::MAX; a.n];
+                for (k, &i) in o.iter().enumerate() {
+                    inv[i] = k;
+                }
+                if inv.contains(&usize::MAX) {
+                    return Err(faer_error("ordering", "not a permutation"));
+                }
+                (o.to_vec(), inv)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let ordering = if order.is_some() {
+            SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(&fwd, &inv, a.n))
+        } else {
+            SymmetricOrdering::Amd
+        };
+        let symbolic =
+            factorize_symbolic_cholesky(m.symbolic(), Side::Lower, ordering, Default::default())
+                .map_err(|e| faer_error("symbolic LDLT", e))?;
         let mut values = vec![0.0; symbolic.len_val()];
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::try_new(
