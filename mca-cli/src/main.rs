@@ -158,14 +158,13 @@ fn dispatch(cmd: Command) -> Result<()> {
                 restart,
                 stop_at,
             };
-            let (info, report) = match threads {
-                Some(t) => rayon::ThreadPoolBuilder::new()
-                    .num_threads(t.max(1))
-                    .build()?
-                    .install(|| registry::run(&sc, &opts)),
-                None => registry::run(&sc, &opts),
-            }
-            .map_err(|e| src.annotate(e))?;
+            // The run steps from a worker of its pool (default size: RAYON_NUM_THREADS,
+            // else the cores), so the parallel passes allocate nothing per step.
+            let (info, report) = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.unwrap_or(0))
+                .build()?
+                .install(|| registry::run(&sc, &opts))
+                .map_err(|e| src.annotate(e))?;
             summary::write(&out, &sc, &info, &report)?;
             if !quiet {
                 summary::print(&out, &info, &report);

@@ -9,7 +9,7 @@ use crate::state_codec::StateCodec;
 use anyhow::{anyhow, bail, Context, Result};
 use mca_core::math::{Dim, Real};
 use mca_core::response::ResponseFunction;
-use mca_core::solver::{Solver, Timers};
+use mca_core::solver::{Snapshot, Solver, Timers};
 use mca_core::switching::SwitchingCriterion;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -95,6 +95,18 @@ pub fn write_checkpoint<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>
 where
     R::State: StateCodec,
 {
+    let (header, snap) = capture(built, solver);
+    checkpoint::write(path, header, &snap)
+}
+
+/// The solver's state as a checkpoint header and snapshot, in memory.
+fn capture<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
+    built: &Built<D>,
+    solver: &Solver<D, R, S>,
+) -> (checkpoint::Header, Snapshot)
+where
+    R::State: StateCodec,
+{
     let snap = solver.export_snapshot(|s, out| s.encode(out));
     let header = checkpoint::Header {
         format_version: checkpoint::FORMAT_VERSION,
@@ -112,7 +124,7 @@ where
         time_step: solver.config.dt,
         columns: Vec::new(),
     };
-    checkpoint::write(path, header, &snap)
+    (header, snap)
 }
 
 /// Replaces the solver's state with a checkpoint's after checking it belongs to the
@@ -252,6 +264,10 @@ where
         None => None,
     };
     let checkpoint_dir = opts.out.as_ref().map(|d| d.join("checkpoints"));
+    // The last good state, captured every `good_every` watch intervals (about 20 times
+    // a run) so a failed run leaves one to restart from.
+    let mut good: Option<(checkpoint::Header, Snapshot)> = None;
+    let good_every = ((total - first) / 20 / built.config.check_every.max(1)).max(1);
     let mut checkpoints = Vec::new();
     let mut output_s = 0.0;
     record(solver, &mut rows)?;
@@ -289,12 +305,38 @@ where
     for k in first + 1..=total {
         let last = k == total;
         if let Err(e) = solver.advance() {
-            // Keep what was written, and a frame of the state that failed.
+            // Keep what was written, a frame of the state that failed, and the last
+            // state that passed the solver's checks as a checkpoint to restart from.
             record(solver, &mut rows).ok();
             if let Some(f) = frames.as_mut() {
                 f.write(solver, true).ok();
             }
-            return Err(e).with_context(|| "the run stopped; the series up to this step was kept");
+            let kept = match (&checkpoint_dir, good.take()) {
+                (Some(dir), Some((header, snap))) => {
+                    let path = dir.join(format!(
+                        "last_good_step_{:09}.{}",
+                        header.step,
+                        checkpoint::EXTENSION
+                    ));
+                    checkpoint::write(&path, header, &snap)
+                        .ok()
+                        .map(|_| format!("; the last good state is in {}", path.display()))
+                }
+                _ => None,
+            };
+            return Err(e).with_context(|| {
+                format!(
+                    "the run stopped; the series up to this step was kept{}",
+                    kept.unwrap_or_default()
+                )
+            });
+        }
+        // The state just checked by the solver's watch is the last good one.
+        if opts.out.is_some()
+            && solver.config.check_every > 0
+            && k % (solver.config.check_every * good_every) == 0
+        {
+            good = Some(capture(built, solver));
         }
         if (every > 0 && k % every == 0) || last {
             record(solver, &mut rows)?;

@@ -49,15 +49,19 @@ fn quick_verification_passes() {
     }
 }
 
+/// Every scene in `examples/` runs to its end and writes its series and summary.
 #[test]
 fn bundled_examples_run() {
-    for ex in [
-        "tension-3d-fcc",
-        "compression-3d-fcc",
-        "tension-2d-hex",
-        "shear-2d-hex",
-        "seed-plastic-3d-fcc",
-    ] {
+    let mut scenes: Vec<String> = std::fs::read_dir(root().join("examples"))
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".toml").map(str::to_string)
+        })
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 6, "{scenes:?}");
+    for ex in &scenes {
         let dir = std::env::temp_dir().join(format!("mca-ex-{ex}-{}", std::process::id()));
         let out = mca()
             .args(["run", "--quiet", "--out"])
@@ -223,4 +227,38 @@ fn new_writes_a_valid_scene() {
         .output()
         .unwrap();
     assert!(!again.status.success());
+}
+
+/// A run that blows up stops with an error naming the step and the automaton, keeps
+/// its series and frames, and leaves the last good state as a checkpoint.
+#[test]
+fn failed_run_keeps_outputs_and_last_good_state() {
+    let good = std::fs::read_to_string(root().join("examples/tension-2d-hex.toml")).unwrap();
+    let from = "[[0.0, 0.0], [4e-5, 0.05], [1.2e-4, 0.05], [1.6e-4, 0.0]]";
+    assert!(good.contains(from));
+    let scene = std::env::temp_dir().join(format!("mca-blow-{}.toml", std::process::id()));
+    std::fs::write(&scene, good.replace(from, "[[0.0, 0.0], [2e-5, -3000.0]]")).unwrap();
+    let out = std::env::temp_dir().join(format!("mca-blow-{}", std::process::id()));
+    let o = mca()
+        .args(["run", "--quiet", "--out"])
+        .arg(&out)
+        .arg(&scene)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("at step") && err.contains("automaton"),
+        "{err}"
+    );
+    let csv = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    assert!(csv.lines().count() > 2, "series lost");
+    assert!(out.join("frames.pvd").exists());
+    let kept: Vec<_> = std::fs::read_dir(out.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("last_good_step_"))
+        .collect();
+    assert_eq!(kept.len(), 1, "{kept:?}");
 }

@@ -1,9 +1,10 @@
 //! The time-step loop allocates nothing on the heap (issue: no allocation per step).
 //!
-//! A counting global allocator records allocations made by the stepping thread; after
+//! A counting global allocator records allocations made by any thread; after
 //! the first steps (which may size scratch buffers), further steps of an elastic and an
 //! elastic-plastic specimen with a load-unload boundary condition must allocate zero
-//! times, in 3D and 2D.
+//! times, in 3D and 2D, on specimens large enough to be split into several parallel
+//! chunks.
 
 use mca_core::material::{IsotropicElastic, StressMode};
 use mca_core::math::{Dim, VectorSpace, D2, D3};
@@ -15,18 +16,18 @@ use mca_lattice::{Fcc, Hexagonal, Shape, SpecimenBuilder};
 use mca_models::plastic::{HardeningSlope, LinearHardening, VonMisesWilkins};
 use mca_models::LinearElastic;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 struct Counting;
 
-thread_local! {
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
+/// Allocations by every thread of the process (the stepping thread and the workers of
+/// the parallel passes).
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 
 // SAFETY: forwards to the system allocator; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -35,7 +36,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -45,7 +46,7 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations() -> u64 {
-    ALLOCATIONS.with(Cell::get)
+    ALLOCATIONS.load(Ordering::Relaxed)
 }
 
 fn aluminium() -> IsotropicElastic {
@@ -105,29 +106,48 @@ fn bar<D: Dim, R: ResponseFunction<D> + Clone>(
 }
 
 fn steps_allocate<D: Dim, R: ResponseFunction<D>>(s: &mut Solver<D, R, Never>) -> u64 {
-    s.run(5).unwrap();
-    // The counter sees this thread's allocations.
-    let probe = allocations();
-    std::hint::black_box(Vec::<u64>::with_capacity(16));
-    assert_eq!(
-        allocations(),
-        probe + 1,
-        "the allocation counter does not count"
-    );
-    let before = allocations();
-    s.run(100).unwrap();
-    allocations() - before
+    // Stepping from a worker of the pool, as `mca run` does: rayon's queue for jobs
+    // injected from outside a pool allocates a block every few dozen injections.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        s.run(20).unwrap();
+        // The counter sees allocations (one test function, so nothing else runs).
+        let probe = allocations();
+        std::hint::black_box(Vec::<u64>::with_capacity(16));
+        assert_eq!(
+            allocations(),
+            probe + 1,
+            "the allocation counter does not count"
+        );
+        let before = allocations();
+        s.run(200).unwrap();
+        allocations() - before
+    })
 }
 
+/// One test function: the counter is process-wide, so no other test may run beside it.
 #[test]
+fn steps_do_not_allocate() {
+    steps_do_not_allocate_3d();
+    steps_do_not_allocate_2d();
+}
+
 fn steps_do_not_allocate_3d() {
     let fcc = Fcc::new(1e-3).unwrap();
     let packing = SpecimenBuilder::<D3>::new(
         &fcc,
-        Shape::cuboid([0.0, 0.0, 0.0].into(), [4e-3, 8e-3, 4e-3].into()),
+        Shape::cuboid([0.0, 0.0, 0.0].into(), [16e-3, 20e-3, 16e-3].into()),
     )
     .build()
     .unwrap();
+    assert!(
+        packing.len() > 3 * 2048,
+        "{} automata: one parallel chunk",
+        packing.len()
+    );
     let mut elastic = bar(
         &packing,
         LinearElastic::single(aluminium()),
@@ -146,13 +166,14 @@ fn steps_do_not_allocate_3d() {
     assert!(plastic.automata.state.iter().any(|s| s.eps_p > 0.0));
 }
 
-#[test]
 fn steps_do_not_allocate_2d() {
     let hex = Hexagonal::new(1e-3, 1e-3).unwrap();
-    let packing =
-        SpecimenBuilder::<D2>::new(&hex, Shape::cuboid([0.0, 0.0].into(), [8e-3, 16e-3].into()))
-            .build()
-            .unwrap();
+    let packing = SpecimenBuilder::<D2>::new(
+        &hex,
+        Shape::cuboid([0.0, 0.0].into(), [60e-3, 60e-3].into()),
+    )
+    .build()
+    .unwrap();
     let mut s = bar(
         &packing,
         LinearElastic::single(aluminium()),

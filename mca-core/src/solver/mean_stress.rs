@@ -12,7 +12,7 @@
 //! in parallel over automata, each writing only its own entries.
 
 use super::config::MeanStressScheme;
-use super::par::CHUNK;
+use super::par::{DisjointSlice, CHUNK};
 use super::Solver;
 use crate::math::{Dim, Real};
 use crate::response::ResponseFunction;
@@ -80,30 +80,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let inc = &self.incidence;
             let dpd = self.config.mode.pivot_dim();
             let offsets = &inc.offsets;
-            // Entries are split at the automaton chunk boundaries.
-            let mut coef_chunks: Vec<(&mut [Real], &mut [u32])> = Vec::new();
-            {
-                let (mut coef, mut other) = (&mut w.coef[..], &mut w.other[..]);
-                let mut start = 0usize;
-                for c in 0..n.div_ceil(CHUNK) {
-                    let end = offsets[((c + 1) * CHUNK).min(n)] as usize;
-                    let (a, rest_c) = coef.split_at_mut(end - start);
-                    let (b, rest_o) = other.split_at_mut(end - start);
-                    coef_chunks.push((a, b));
-                    coef = rest_c;
-                    other = rest_o;
-                    start = end;
-                }
-            }
+            // Each chunk of automata writes the entries of its own automata.
+            let (coef_all, other_all) = (
+                DisjointSlice::new(&mut w.coef[..]),
+                DisjointSlice::new(&mut w.other[..]),
+            );
             w.rhs
                 .par_chunks_mut(CHUNK)
                 .zip(w.diag.par_chunks_mut(CHUNK))
                 .zip(w.next.par_chunks_mut(CHUNK))
-                .zip(coef_chunks.into_par_iter())
                 .enumerate()
-                .for_each(|(c, (((rhs, diag), next), (coef, other)))| {
+                .for_each(|(c, ((rhs, diag), next))| {
                     let base = c * CHUNK;
                     let e0 = offsets[base] as usize;
+                    let e1 = offsets[base + rhs.len()] as usize;
+                    // SAFETY: the entry ranges of different automaton chunks are
+                    // disjoint (the incidence offsets increase).
+                    let (coef, other) =
+                        unsafe { (coef_all.range(e0, e1), other_all.range(e0, e1)) };
                     for l in 0..rhs.len() {
                         let a = base + l;
                         let ca = consts[au.material[a] as usize];

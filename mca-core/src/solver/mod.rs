@@ -93,6 +93,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     pub reactions: Vec<D::Vector>,
     consts: Vec<SplitConstants>,
     pivot_work: mean_stress::PivotWork,
+    // Per-chunk partial sums of the parallel passes (scratch, kept between steps).
+    chunk_sums: Vec<Real>,
     // Velocity-condition masks: per automaton and component, the condition index + 1.
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
@@ -198,6 +200,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             reactions: Vec::new(),
             consts,
             pivot_work: mean_stress::PivotWork::new(n),
+            chunk_sums: Vec::new(),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],

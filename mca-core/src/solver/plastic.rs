@@ -65,7 +65,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             &p.couple_stiffness,
             &p.area,
         );
-        let parts: Vec<f64> = (
+        let mut parts = std::mem::take(&mut self.chunk_sums);
+        (
             p.sigma.par_chunks_mut(CHUNK),
             p.lever.par_chunks_mut(CHUNK),
             p.tau.par_chunks_mut(CHUNK),
@@ -129,8 +130,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 }
                 work
             })
-            .collect();
-        self.energy.pair_work += ordered_sum(parts);
+            .collect_into_vec(&mut parts);
+        self.energy.pair_work += ordered_sum(&parts);
+        self.chunk_sums = parts;
         true
     }
 }

@@ -27,7 +27,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             &p.couple_stiffness,
             &p.area,
         );
-        let parts: Vec<f64> = (
+        let mut parts = std::mem::take(&mut self.chunk_sums);
+        (
             p.sigma.par_chunks_mut(CHUNK),
             p.lever.par_chunks_mut(CHUNK),
             p.tau.par_chunks_mut(CHUNK),
@@ -72,8 +73,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 }
                 work
             })
-            .collect();
-        self.energy.pair_work += ordered_sum(parts);
+            .collect_into_vec(&mut parts);
+        self.energy.pair_work += ordered_sum(&parts);
+        self.chunk_sums = parts;
         if self.config.mode.has_virtual_zz() {
             for a in 0..au.len() {
                 au.sigma_zz[a] += consts[au.material[a] as usize].c * au.dpivot[a];
