@@ -183,7 +183,7 @@ pub fn shape<D: Dim>(s: &ShapeConfig, what: &str) -> Result<Shape<D>> {
             Shape::cuboid(l, h)
         }
         ShapeConfig::Ball { centre, radius } => {
-            if !(*radius > 0.0) {
+            if radius.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 bail!("{what}.radius = {radius} m; it must be > 0");
             }
             Shape::ball(vector::<D>(centre, &format!("{what}.centre"))?, *radius)
@@ -513,7 +513,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
             bail!("run.time_step = \"{w}\"; use \"auto\" or a value in seconds")
         }
         TimeStepConfig::Value(v) => {
-            if !(*v > 0.0) {
+            if v.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 bail!("run.time_step = {v} s; it must be > 0");
             }
             if *v > stable_dt {
@@ -541,7 +541,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
     let mut config = SolverConfig::new(mode, dt);
     config.mean_stress = run.mean_stress.unwrap_or_default();
     if let MeanStressScheme::Converged { tol, max_sweeps } = config.mean_stress {
-        if !(tol > 0.0) || max_sweeps == 0 {
+        if tol.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || max_sweeps == 0 {
             bail!("run.mean_stress: tol must be > 0 and max_sweeps >= 1");
         }
     }
@@ -657,7 +657,7 @@ fn check_size<D: Dim>(spec: &Shape<D>, lattice: &dyn Lattice<D>, thickness: Real
     let estimate = measure / per_site;
     let bytes = estimate * BYTES_PER_AUTOMATON[D::N - 2];
     let limit = available_memory().unwrap_or(64e9);
-    if !(bytes <= limit) {
+    if bytes.is_nan() || bytes > limit {
         bail!(
             "specimen.shape with lattice.spacing = {:e} m would hold about {estimate:.2e} automata, \
              needing about {:.1} GiB; {:.1} GiB are available: use a larger spacing or a smaller \

@@ -208,7 +208,7 @@ fn walk<'a>(
             Seg::Key(k) => child(cur.0, k),
             Seg::Index(k, i) => child(cur.0, k).and_then(|(arr, _)| {
                 let a = arr.as_array()?;
-                a.iter().nth(*i).map(|v| (v.get_ref(), v.span()))
+                a.get(*i).map(|v| (v.get_ref(), v.span()))
             }),
         };
         match next {

@@ -113,7 +113,7 @@ pub fn automata(f: &Frame) -> String {
     x.array("plastic_strain", 1, f.plastic_strain.iter().copied());
     x.array("damage", 1, f.damage.iter().copied());
     x.array("material", 1, f.material.iter().map(|&m| m as i32));
-    x.array("id", 1, (0..n as i64).map(|i| i));
+    x.array("id", 1, 0..n as i64);
     x.array("radius", 1, std::iter::repeat_n(f.radius, n));
     x.line("      </PointData>");
     x.points(f);

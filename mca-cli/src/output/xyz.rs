@@ -59,7 +59,7 @@ impl XyzFile {
     pub fn resume(path: &Path, materials: &[String], step: u64) -> Result<Self> {
         if let Ok(text) = std::fs::read_to_string(path) {
             let keep = complete_frames_up_to(&text, step);
-            atomic::write(path, text[..keep].as_bytes())?;
+            atomic::write(path, &text.as_bytes()[..keep])?;
         }
         Ok(Self::resume_unchecked(path, materials))
     }

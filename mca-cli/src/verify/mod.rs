@@ -113,7 +113,7 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
             )?;
         }
     }
-    for c in fracture::cases(quick).iter().filter(|c| keep(&c.name)) {
+    for c in fracture::cases(quick).iter().filter(|c| keep(c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
     Ok(())

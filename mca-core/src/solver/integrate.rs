@@ -87,8 +87,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let w_mid = a.angvel[i];
             let pres = self.prescribed[i];
             if damp.local > 0.0 || damp.viscous > 0.0 {
-                for k in 0..D::N {
-                    if pres[k] != 0 {
+                for (k, &held) in pres.iter().enumerate().take(D::N) {
+                    if held != 0 {
                         continue;
                     }
                     let vk = v_mid.get(k);

@@ -130,8 +130,8 @@ impl Incidence {
         let mut fill = count;
         let mut entries = vec![0u32; 2 * ij.len()];
         for (k, p) in ij.iter().enumerate() {
-            for side in 0..2 {
-                let a = p[side] as usize;
+            for (side, &a) in p.iter().enumerate() {
+                let a = a as usize;
                 entries[fill[a] as usize] = 2 * k as u32 + side as u32;
                 fill[a] += 1;
             }

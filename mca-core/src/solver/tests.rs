@@ -1,5 +1,7 @@
 //! Solver unit tests on hand-built square and simple-cubic packings (the lattice crate's
 //! generators are tested on their own; these keep the core self-contained).
+// Tensor components are compared by (row, column) index.
+#![allow(clippy::needless_range_loop)]
 
 use super::*;
 use crate::material::IsotropicElastic;
