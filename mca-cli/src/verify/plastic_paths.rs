@@ -116,7 +116,13 @@ impl Case {
         let k_min = argmax(back, |p| -p.0);
         let reverse = &back[..=k_min];
         let eps_min = reverse[k_min].0;
-        let sigma_peak = if three_d { m.peak_stress() } else { sig_peak };
+        // The analytic stress at the gauge's own peak strain (the gauge stretches a
+        // little more than the nominal peak); plane strain: the measured peak.
+        let sigma_peak = if three_d {
+            m.yield_stress + et * (eps_peak - m.yield_stress / e)
+        } else {
+            sig_peak
+        };
         // Analytic reversal strain and the windows: the elastic unloading line within
         // +-0.8 of the peak stress, the compressive flow in the far half.
         let eps_rev = eps_peak - 2.0 * sigma_peak / e;
