@@ -22,3 +22,6 @@ pub mod material;
 pub mod response;
 pub mod solver;
 pub mod switching;
+
+#[cfg(test)]
+mod test_packings;

@@ -8,6 +8,7 @@ use crate::packing::{Packing, PairGeometry};
 use crate::response::ResponseFunction;
 use crate::solver::{MeanStressScheme, Solver, SolverConfig};
 use crate::switching::Never;
+use crate::test_packings::cubic;
 use proptest::prelude::*;
 
 /// Elastic response over a material table, local to these tests.
@@ -290,52 +291,6 @@ fn augmented_matrix_is_symmetric() {
     assert!(t.matrix.asymmetry() < 1e-15);
 }
 
-/// Simple cubic `n^3` block of spacing `d` (consistent Voronoi cells).
-fn cubic(n: usize, d: Real) -> Packing<D3> {
-    let mut positions = Vec::new();
-    for z in 0..n {
-        for y in 0..n {
-            for x in 0..n {
-                positions.push(D3::vector(&[x as Real * d, y as Real * d, z as Real * d]));
-            }
-        }
-    }
-    let id = |x: usize, y: usize, z: usize| ((z * n + y) * n + x) as u32;
-    let mut pairs = Vec::new();
-    for z in 0..n {
-        for y in 0..n {
-            for x in 0..n {
-                let g = |j| PairGeometry {
-                    i: id(x, y, z),
-                    j,
-                    area: d * d,
-                    q0: [0.5 * d, 0.5 * d],
-                    face_inertia: d.powi(4) / 12.0,
-                    face_polar: d.powi(4) / 6.0,
-                };
-                if x + 1 < n {
-                    pairs.push(g(id(x + 1, y, z)));
-                }
-                if y + 1 < n {
-                    pairs.push(g(id(x, y + 1, z)));
-                }
-                if z + 1 < n {
-                    pairs.push(g(id(x, y, z + 1)));
-                }
-            }
-        }
-    }
-    Packing {
-        lattice: "sc".into(),
-        spacing: d,
-        thickness: 1.0,
-        volumes: vec![d * d * d; positions.len()],
-        materials: vec![0; positions.len()],
-        positions,
-        pairs,
-    }
-}
-
 /// Patch test through the static solve: the two outer layers of an SC block are driven
 /// by an affine displacement `u = E x` (no rotation), the interior is free. The exact
 /// solution is the affine field, with the continuum stress `2 G E + lambda tr E I` in
@@ -346,7 +301,7 @@ fn cubic(n: usize, d: Real) -> Packing<D3> {
 fn patch_test_static_sc(al: IsotropicElastic, e: [[Real; 3]; 3]) {
     let n = 6;
     let d = 1e-3;
-    let p = cubic(n, d);
+    let p = cubic(n, d, || 0.0);
     let model = LinearModel::new(&p, &[al], StressMode::ThreeD, [1.0, 1.0]).unwrap();
     let coord = p.coordination();
     let layer = |a: usize| {
@@ -470,7 +425,7 @@ fn critical_step_matches_dense_eigenvalue() {
 #[test]
 fn automatic_supports_carry_nothing() {
     let (n, d) = (4, 1e-3);
-    let p = cubic(n, d);
+    let p = cubic(n, d, || 0.0);
     let model = LinearModel::new(&p, &materials()[..1], StressMode::ThreeD, [1.0, 1.0]).unwrap();
     let layer = |y: usize| -> Vec<u32> {
         (0..p.len())

@@ -3,7 +3,6 @@
 use super::*;
 use crate::material::IsotropicElastic;
 use crate::math::D2;
-use crate::packing::PairGeometry;
 use crate::solver::Damping;
 use crate::switching::PairView;
 
@@ -28,43 +27,13 @@ impl<D: Dim> SwitchingCriterion<D> for Stretch {
 
 const D: Real = 1e-3;
 
-fn al() -> IsotropicElastic {
-    IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap()
-}
-
 /// Square packing of `nx` x `ny` automata of size `D`, unit thickness.
 fn square(nx: usize, ny: usize) -> Packing<D2> {
-    let mut positions = Vec::new();
-    let mut pairs = Vec::new();
-    let id = |x: usize, y: usize| (y * nx + x) as u32;
-    for y in 0..ny {
-        for x in 0..nx {
-            positions.push(D2::vector(&[x as Real * D, y as Real * D]));
-            let g = |j| PairGeometry {
-                i: id(x, y),
-                j,
-                area: D,
-                q0: [0.5 * D, 0.5 * D],
-                face_inertia: D * D * D / 12.0,
-                face_polar: 0.0,
-            };
-            if x + 1 < nx {
-                pairs.push(g(id(x + 1, y)));
-            }
-            if y + 1 < ny {
-                pairs.push(g(id(x, y + 1)));
-            }
-        }
-    }
-    Packing {
-        lattice: "square".into(),
-        spacing: D,
-        thickness: 1.0,
-        volumes: vec![D * D; positions.len()],
-        materials: vec![0; positions.len()],
-        positions,
-        pairs,
-    }
+    crate::test_packings::square(nx, ny, D, 0.0)
+}
+
+fn al() -> IsotropicElastic {
+    IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap()
 }
 
 fn fixed(name: &str, a: u32, v: [Profile; 2]) -> VelocityBc {

@@ -5,8 +5,8 @@
 
 use super::*;
 use crate::material::IsotropicElastic;
-use crate::math::{SymTensor, D2, D3};
-use crate::packing::PairGeometry;
+use crate::math::SymTensor;
+use crate::test_packings::{cubic, square};
 
 /// Elastic response for one material, local to these tests.
 struct Elastic(IsotropicElastic);
@@ -22,89 +22,6 @@ impl<D: Dim> ResponseFunction<D> for Elastic {
 
 fn al() -> IsotropicElastic {
     IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap()
-}
-
-fn square(nx: usize, ny: usize, d: Real) -> Packing<D2> {
-    let mut positions = Vec::new();
-    for y in 0..ny {
-        for x in 0..nx {
-            positions.push(D2::vector(&[(x as Real + 0.5) * d, (y as Real + 0.5) * d]));
-        }
-    }
-    let mut pairs = Vec::new();
-    let id = |x: usize, y: usize| (y * nx + x) as u32;
-    for y in 0..ny {
-        for x in 0..nx {
-            let g = |j| PairGeometry {
-                i: id(x, y),
-                j,
-                area: d,
-                q0: [0.5 * d, 0.5 * d],
-                face_inertia: d * d * d / 12.0,
-                face_polar: 0.0,
-            };
-            if x + 1 < nx {
-                pairs.push(g(id(x + 1, y)));
-            }
-            if y + 1 < ny {
-                pairs.push(g(id(x, y + 1)));
-            }
-        }
-    }
-    Packing {
-        lattice: "square".into(),
-        spacing: d,
-        thickness: 1.0,
-        volumes: vec![d * d; positions.len()],
-        materials: vec![0; positions.len()],
-        positions,
-        pairs,
-    }
-}
-
-fn cubic(n: usize, d: Real) -> Packing<D3> {
-    let mut positions = Vec::new();
-    for z in 0..n {
-        for y in 0..n {
-            for x in 0..n {
-                positions.push(D3::vector(&[x as Real * d, y as Real * d, z as Real * d]));
-            }
-        }
-    }
-    let id = |x: usize, y: usize, z: usize| ((z * n + y) * n + x) as u32;
-    let mut pairs = Vec::new();
-    for z in 0..n {
-        for y in 0..n {
-            for x in 0..n {
-                let g = |j| PairGeometry {
-                    i: id(x, y, z),
-                    j,
-                    area: d * d,
-                    q0: [0.5 * d, 0.5 * d],
-                    face_inertia: d.powi(4) / 12.0,
-                    face_polar: d.powi(4) / 6.0,
-                };
-                if x + 1 < n {
-                    pairs.push(g(id(x + 1, y, z)));
-                }
-                if y + 1 < n {
-                    pairs.push(g(id(x, y + 1, z)));
-                }
-                if z + 1 < n {
-                    pairs.push(g(id(x, y, z + 1)));
-                }
-            }
-        }
-    }
-    Packing {
-        lattice: "sc".into(),
-        spacing: d,
-        thickness: 1.0,
-        volumes: vec![d * d * d; positions.len()],
-        materials: vec![0; positions.len()],
-        positions,
-        pairs,
-    }
 }
 
 /// Drives one step of the affine velocity field `v = L x` (spins = skew L) and returns
@@ -209,7 +126,7 @@ fn check_interior<D: Dim>(s: &Solver<D, Elastic>, expect: &Sym3Expect, full: usi
 /// to the geometric term of order |eps| of a finite increment).
 #[test]
 fn patch_test_square_explicit_pivot() {
-    let p = square(7, 7, 1e-3);
+    let p = square(7, 7, 1e-3, 0.5);
     let l = [[2e-6, 0.7e-6, 0.0], [0.7e-6, -1e-6, 0.0], [0.0; 3]];
     for mode in [StressMode::PlaneStrain, StressMode::PlaneStress] {
         let s = affine_step(&p, mode, &l, 1.0, MeanStressScheme::Explicit);
@@ -248,7 +165,7 @@ fn sym_part(l: &[[Real; 3]; 3]) -> [[Real; 3]; 3] {
 
 #[test]
 fn patch_test_cubic_explicit_pivot() {
-    let p = cubic(5, 1e-3);
+    let p = cubic(5, 1e-3, || 0.0);
     // Symmetric: with a spin the stress rotates with the material by ~|W| dt, which is
     // not a constitutive error (objectivity is tested on its own).
     let l = sym_part(&general_l());
@@ -287,7 +204,7 @@ fn converged_pivot_approaches_continuum_inside() {
     };
     let mut errs = Vec::new();
     for n in [7, 9, 11] {
-        let s = affine_step(&cubic(n, 1e-3), StressMode::ThreeD, &l, 1.0, scheme);
+        let s = affine_step(&cubic(n, 1e-3, || 0.0), StressMode::ThreeD, &l, 1.0, scheme);
         let c = n / 2;
         let centre = (c * n + c) * n + c;
         let t = s.automata.stress[centre].to_sym3();

@@ -3,7 +3,6 @@
 use super::*;
 use crate::material::IsotropicElastic;
 use crate::math::{SymTensor, D3};
-use crate::packing::PairGeometry;
 
 /// Elastic response with a toy radial return (`M = min(1, k / |dev s|)`), so the plastic
 /// passes run too.
@@ -44,59 +43,14 @@ impl ResponseFunction<D3> for Toy {
 
 /// A jittered simple-cubic block of `n^3` automata (more than one parallel chunk).
 fn block(n: usize, d: Real) -> Packing<D3> {
-    let mut positions = Vec::new();
     let mut seed = 12345u64;
-    let mut rnd = || {
+    let mut rnd = move || {
         seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((seed >> 11) as Real / (1u64 << 53) as Real) - 0.5
     };
-    for z in 0..n {
-        for y in 0..n {
-            for x in 0..n {
-                positions.push(D3::vector(&[
-                    (x as Real + 0.02 * rnd()) * d,
-                    (y as Real + 0.02 * rnd()) * d,
-                    (z as Real + 0.02 * rnd()) * d,
-                ]));
-            }
-        }
-    }
-    let id = |x: usize, y: usize, z: usize| ((z * n + y) * n + x) as u32;
-    let mut pairs = Vec::new();
-    for z in 0..n {
-        for y in 0..n {
-            for x in 0..n {
-                let g = |j| PairGeometry {
-                    i: id(x, y, z),
-                    j,
-                    area: d * d,
-                    q0: [0.5 * d, 0.5 * d],
-                    face_inertia: d.powi(4) / 12.0,
-                    face_polar: d.powi(4) / 6.0,
-                };
-                if x + 1 < n {
-                    pairs.push(g(id(x + 1, y, z)));
-                }
-                if y + 1 < n {
-                    pairs.push(g(id(x, y + 1, z)));
-                }
-                if z + 1 < n {
-                    pairs.push(g(id(x, y, z + 1)));
-                }
-            }
-        }
-    }
-    Packing {
-        lattice: "sc".into(),
-        spacing: d,
-        thickness: 1.0,
-        volumes: vec![d * d * d; positions.len()],
-        materials: vec![0; positions.len()],
-        positions,
-        pairs,
-    }
+    crate::test_packings::cubic(n, d, move || 0.02 * rnd())
 }
 
 /// Positions, angular velocities, pair normal forces and pair work of a run.
