@@ -7,14 +7,15 @@
 //! chunks.
 
 use mca_core::material::{IsotropicElastic, StressMode};
-use mca_core::math::{Dim, VectorSpace, D2, D3};
+use mca_core::math::{Dim, D2, D3};
 use mca_core::packing::Packing;
 use mca_core::response::ResponseFunction;
-use mca_core::solver::{Damping, Profile, Solver, SolverConfig, VelocityBc};
+use mca_core::solver::{Profile, Solver, VelocityBc};
 use mca_core::switching::Never;
 use mca_lattice::{Fcc, Hexagonal, Shape, SpecimenBuilder};
 use mca_models::plastic::{HardeningSlope, LinearHardening, VonMisesWilkins};
 use mca_models::LinearElastic;
+use mca_tests::{damped_solver, end_layers};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -60,24 +61,9 @@ fn bar<D: Dim, R: ResponseFunction<D> + Clone>(
     model: R,
     mode: StressMode,
 ) -> Solver<D, R, Never> {
-    let probe = Solver::new(packing, model.clone(), Never, SolverConfig::new(mode, 1e-9)).unwrap();
-    let dt = 0.5 * probe.stable_time_step();
-    let mut config = SolverConfig::new(mode, dt);
-    config.damping = Damping {
-        local: 0.3,
-        viscous: 0.0,
-    };
-    let mut s = Solver::new(packing, model, Never, config).unwrap();
-    let y = |i: usize| packing.positions[i].get(1);
-    let (lo, hi) =
-        (0..packing.len()).fold((f64::MAX, f64::MIN), |a, i| (a.0.min(y(i)), a.1.max(y(i))));
-    let tol = 1e-6 * packing.spacing;
-    let group = |at: f64| -> Vec<u32> {
-        (0..packing.len())
-            .filter(|&i| (y(i) - at).abs() < tol)
-            .map(|i| i as u32)
-            .collect()
-    };
+    let mut s = damped_solver(packing, model, mode);
+    let dt = s.config.dt;
+    let (bottom, top) = end_layers(packing);
     let comps = |p: Option<Profile>| -> Vec<Option<Profile>> {
         (0..D::N)
             .map(|k| if k == 1 { p.clone() } else { None })
@@ -85,7 +71,7 @@ fn bar<D: Dim, R: ResponseFunction<D> + Clone>(
     };
     s.add_velocity_bc(VelocityBc {
         name: "bottom".into(),
-        group: group(lo),
+        group: bottom,
         components: comps(Some(Profile::Constant(0.0))),
         fix_rotation: false,
     })
@@ -93,7 +79,7 @@ fn bar<D: Dim, R: ResponseFunction<D> + Clone>(
     let t = 40.0 * dt;
     s.add_velocity_bc(VelocityBc {
         name: "top".into(),
-        group: group(hi),
+        group: top,
         components: comps(Some(Profile::Table(vec![
             [0.0, 0.0],
             [t, 5.0],

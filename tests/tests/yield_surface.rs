@@ -15,13 +15,13 @@
 //! correction the excess grows without bound as the load grows).
 
 use mca_core::material::{IsotropicElastic, StressMode};
-use mca_core::math::{Dim, SymTensor, VectorSpace, D2, D3};
+use mca_core::math::{Dim, SymTensor, D2, D3};
 use mca_core::packing::Packing;
 use mca_core::response::ResponseFunction;
-use mca_core::solver::{Damping, Profile, Solver, SolverConfig, VelocityBc};
-use mca_core::switching::Never;
+use mca_core::solver::{Profile, VelocityBc};
 use mca_lattice::{Fcc, Hexagonal, Shape, SpecimenBuilder};
 use mca_models::plastic::{HardeningSlope, LinearHardening, VonMisesWilkins};
+use mca_tests::{damped_solver, end_layers};
 use proptest::prelude::*;
 
 /// Largest accepted `(sigma_vm - sigma_y) / sigma_y` of any automaton after any step.
@@ -39,38 +39,24 @@ fn worst_excess<D: Dim>(
     vx: f64,
     steps: u64,
 ) -> (f64, f64) {
-    let probe = Solver::new(packing, model.clone(), Never, SolverConfig::new(mode, 1e-9)).unwrap();
-    let mut config = SolverConfig::new(mode, 0.5 * probe.stable_time_step());
-    config.damping = Damping {
-        local: 0.3,
-        viscous: 0.0,
-    };
-    let mut s = Solver::new(packing, model, Never, config).unwrap();
-    let y = |i: usize| packing.positions[i].get(1);
-    let (lo, hi) =
-        (0..packing.len()).fold((f64::MAX, f64::MIN), |a, i| (a.0.min(y(i)), a.1.max(y(i))));
-    let tol = 1e-6 * packing.spacing;
-    let group = |at: f64| -> Vec<u32> {
-        (0..packing.len())
-            .filter(|&i| (y(i) - at).abs() < tol)
-            .map(|i| i as u32)
-            .collect()
-    };
-    let ramp = |v: f64| Some(Profile::Table(vec![[0.0, 0.0], [50.0 * config.dt, v]]));
+    let mut s = damped_solver(packing, model, mode);
+    let (bottom, top) = end_layers(packing);
+    let dt = s.config.dt;
+    let ramp = |v: f64| Some(Profile::Table(vec![[0.0, 0.0], [50.0 * dt, v]]));
     let fixed: Vec<Option<Profile>> = (0..D::N).map(|_| Some(Profile::Constant(0.0))).collect();
     let mut moving: Vec<Option<Profile>> = (0..D::N).map(|_| None).collect();
     moving[0] = ramp(vx);
     moving[1] = ramp(vy);
     s.add_velocity_bc(VelocityBc {
         name: "bottom".into(),
-        group: group(lo),
+        group: bottom,
         components: fixed,
         fix_rotation: false,
     })
     .unwrap();
     s.add_velocity_bc(VelocityBc {
         name: "top".into(),
-        group: group(hi),
+        group: top,
         components: moving,
         fix_rotation: false,
     })
