@@ -126,11 +126,15 @@ pub fn cases(
     figures: &mut Vec<Figure>,
 ) -> Result<Vec<CaseResult>> {
     let mut out = Vec::new();
+    // Explicit results of the elastic cases, by case name, for the static comparison.
+    let mut explicit: Vec<(String, Vec<CaseResult>)> = Vec::new();
     for case in elastic::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
-        out.extend(case.run(figures)?);
+        let rows = case.run(figures)?;
+        out.extend(rows.iter().cloned());
+        explicit.push((case.name, rows));
     }
     for case in plastic::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
@@ -143,7 +147,11 @@ pub fn cases(
         if filter.is_some_and(|f| !name.contains(f)) {
             continue;
         }
-        out.extend(case.run(figures)?);
+        let rows = explicit
+            .iter()
+            .find(|(n, _)| *n == case.name)
+            .map(|(_, r)| r.as_slice());
+        out.extend(case.run(rows, figures)?);
     }
     for case in fracture::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {

@@ -44,12 +44,20 @@ impl Case {
             .replacen("[run]\n", "[run]\nsolver = \"static\"\n", 1)
     }
 
-    /// Runs both solvers and compares.
-    pub fn run(&self, figures: &mut Vec<Figure>) -> Result<Vec<CaseResult>> {
+    /// Runs the static solver and compares with the explicit results of the same
+    /// elastic case (`explicit`, when the suite already ran it; otherwise it is run).
+    pub fn run(
+        &self,
+        explicit: Option<&[CaseResult]>,
+        figures: &mut Vec<Figure>,
+    ) -> Result<Vec<CaseResult>> {
         let name = format!("{}-static", self.name);
         let mut own = Vec::new();
         let mut stat = self.elastic.run_text(&self.static_scene(), &mut own)?;
-        let mut expl = self.elastic.run(&mut Vec::new())?;
+        let mut expl = match explicit {
+            Some(rows) => rows.to_vec(),
+            None => self.elastic.run(&mut Vec::new())?,
+        };
         // The static solution's curve, under the case's own name with a suffix.
         figures.extend(own.into_iter().map(|mut f| {
             f.case = name.clone();
