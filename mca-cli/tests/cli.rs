@@ -1,11 +1,22 @@
 //! End-to-end tests of the `mca` program: the quick verification suite, the bundled
 //! examples, clear errors for bad scenes, restarts, VTU frames and starter scenes.
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 fn mca() -> Command {
     Command::new(env!("CARGO_BIN_EXE_mca"))
+}
+
+/// `mca run --quiet --out OUT SCENE EXTRA...`.
+fn run_quiet(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    mca()
+        .args(["run", "--quiet", "--out"])
+        .arg(out)
+        .arg(scene)
+        .args(extra)
+        .output()
+        .unwrap()
 }
 
 fn root() -> PathBuf {
@@ -63,12 +74,11 @@ fn bundled_examples_run() {
     assert!(scenes.len() >= 6, "{scenes:?}");
     for ex in &scenes {
         let dir = std::env::temp_dir().join(format!("mca-ex-{ex}-{}", std::process::id()));
-        let out = mca()
-            .args(["run", "--quiet", "--out"])
-            .arg(&dir)
-            .arg(root().join("examples").join(format!("{ex}.toml")))
-            .output()
-            .unwrap();
+        let out = run_quiet(
+            &root().join("examples").join(format!("{ex}.toml")),
+            &dir,
+            &[],
+        );
         assert!(
             out.status.success(),
             "{ex}: {}",
@@ -126,13 +136,7 @@ fn restart_is_bit_identical() {
     let base = std::env::temp_dir().join(format!("mca-restart-{}", std::process::id()));
     let (full, split) = (base.join("full"), base.join("split"));
     let run = |out: &PathBuf, extra: &[&str]| {
-        let o = mca()
-            .args(["run", "--quiet", "--out"])
-            .arg(out)
-            .arg(&scene)
-            .args(extra)
-            .output()
-            .unwrap();
+        let o = run_quiet(&scene, out, extra);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     };
     run(&full, &["--stop-at", "1600"]);
@@ -160,12 +164,7 @@ fn restart_is_bit_identical() {
 fn vtu_frames_parse() {
     let scene = root().join("examples/tension-2d-hex.toml");
     let out = std::env::temp_dir().join(format!("mca-vtu-{}", std::process::id()));
-    let o = mca()
-        .args(["run", "--quiet", "--out"])
-        .arg(&out)
-        .arg(&scene)
-        .output()
-        .unwrap();
+    let o = run_quiet(&scene, &out, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
     let files: Vec<&str> = pvd
@@ -239,12 +238,7 @@ fn failed_run_keeps_outputs_and_last_good_state() {
     let scene = std::env::temp_dir().join(format!("mca-blow-{}.toml", std::process::id()));
     std::fs::write(&scene, good.replace(from, "[[0.0, 0.0], [2e-5, -3000.0]]")).unwrap();
     let out = std::env::temp_dir().join(format!("mca-blow-{}", std::process::id()));
-    let o = mca()
-        .args(["run", "--quiet", "--out"])
-        .arg(&out)
-        .arg(&scene)
-        .output()
-        .unwrap();
+    let o = run_quiet(&scene, &out, &[]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(!err.contains("panicked"), "{err}");
