@@ -436,6 +436,26 @@ fn hardening(m: &MaterialConfig, e: &IsotropicElastic, k: usize) -> Result<Optio
 }
 
 /// Resolves a scene for dimension `D`.
+/// Applies `[fracture]`'s friction and new-contact keys to the solver configuration.
+fn fracture_config(f: &crate::scene::FractureConfig, config: &mut SolverConfig) -> Result<()> {
+    if let Some(fr) = f.friction {
+        fr.validate()
+            .map_err(|e| anyhow!("in [fracture] friction: {e}"))?;
+        config.friction = fr;
+    }
+    config.new_contacts.enabled = f.new_contacts;
+    if let Some(skin) = f.contact_skin {
+        if !(skin.is_finite() && skin > 0.0) {
+            bail!(
+                "fracture.contact_skin = {skin}; it must be finite and > 0 (a fraction of \
+                 the automaton size)"
+            );
+        }
+        config.new_contacts.skin = skin;
+    }
+    Ok(())
+}
+
 pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
     if scene.materials.is_empty() {
         bail!("the scene defines no [[material]]");
@@ -682,6 +702,9 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
             bail!("run.plastic_max_passes = 0; it must be at least 1");
         }
         config.plastic.max_passes = m;
+    }
+    if let Some(f) = &scene.fracture {
+        fracture_config(f, &mut config)?;
     }
     // Measures.
     let mut measures = Vec::new();

@@ -234,7 +234,7 @@ where
 }
 
 fn run_dim<D: SceneDim>(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome)> {
-    let mut b = build::<D>(scene)?;
+    let b = build::<D>(scene)?;
     if scene.run.solver == SolverKind::Static {
         static_run::StaticSettings::from_run(&scene.run)?;
     }
@@ -252,23 +252,6 @@ fn run_dim<D: SceneDim>(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome
         i.solver = SolverKind::Static.name().into();
         i.steps = steps;
         return Ok((i, Outcome::Ran(Box::new(report))));
-    }
-    if let Some(fr) = scene.fracture.as_ref().and_then(|f| f.friction) {
-        fr.validate()
-            .map_err(|e| anyhow::anyhow!("in [fracture] friction: {e}"))?;
-        b.config.friction = fr;
-    }
-    if let Some(f) = &scene.fracture {
-        b.config.new_contacts.enabled = f.new_contacts;
-        if let Some(skin) = f.contact_skin {
-            if !(skin.is_finite() && skin > 0.0) {
-                bail!(
-                    "fracture.contact_skin = {skin}; it must be finite and > 0 (a fraction of \
-                     the automaton size)"
-                );
-            }
-            b.config.new_contacts.skin = skin;
-        }
     }
     if b.hardening.iter().any(Option::is_some) {
         let r = plastic_model(&b)?;
@@ -343,5 +326,27 @@ mod tests {
         .is_err());
         let e = MaxNormalStress::new(-1.0).unwrap_err().to_string();
         assert!(e.contains("tensile strength"), "{e}");
+    }
+
+    /// `[fracture]`'s friction and contact keys reach every solver built from a scene
+    /// (`mca run`, `mca verify` and `mca bench` all start from `build`).
+    #[test]
+    fn build_applies_fracture_keys() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/notched-plate-2d.toml"
+        );
+        let mut scene: Scene = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let f = scene.fracture.as_mut().unwrap();
+        f.new_contacts = true;
+        f.contact_skin = Some(0.4);
+        let b = build::<D2>(&scene).unwrap();
+        assert_eq!(b.config.friction.static_coefficient, 0.5);
+        assert_eq!(b.config.friction.kinetic_coefficient, 0.4);
+        assert!(b.config.new_contacts.enabled);
+        assert_eq!(b.config.new_contacts.skin, 0.4);
+        scene.fracture.as_mut().unwrap().contact_skin = Some(-1.0);
+        let e = build::<D2>(&scene).err().unwrap().to_string();
+        assert!(e.contains("fracture.contact_skin = -1"), "{e}");
     }
 }
