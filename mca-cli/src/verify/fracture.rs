@@ -19,6 +19,12 @@
 //! section was 255 MPa: the broken flanks shed their load onto the middle, so the gauge
 //! average is no longer a stress the bar carries.
 //!
+//! The loading rate: the peak is the end force of a bar whose pairs are breaking, so it
+//! carries the local damping's share of the unbalanced force while the bar fails. At
+//! twice this end speed the Drucker-Prager hexagonal bar peaked 5.4 % above the strength,
+//! at this speed 1.6 %, at half of it 0.02 %; the 3D maximum-normal-stress bar 4.8 % and
+//! 0.4 %. The first breaks do not move with the rate (within 0.4 %).
+//!
 //! The bar's ends are cut a quarter automaton inside the box so that each end is a full
 //! row of automata: the hexagonal lattice at 30 deg has its sites on the box edge
 //! `y = 0`, which rounding keeps or drops one by one, and the single site kept there
@@ -228,8 +234,9 @@ impl Case {
         let dim = self.dim as usize;
         let ext: Vec<f64> = (0..dim).map(|k| self.size[k] as f64 * D).collect();
         let h = ext[1];
-        // Quasi-static: end speed 0.45 m/s each (v / c_P about 1e-4), smooth start.
-        let v = 0.9;
+        // Quasi-static: end speed 0.225 m/s each (v / c_P about 5e-5), smooth start
+        // (see the module note on the loading rate).
+        let v = 0.45;
         let strain = 1.3 * self.strength().unwrap_or(sigma_c()) / E;
         let t_load = strain * h / v;
         let ramp = 0.1 * t_load;
