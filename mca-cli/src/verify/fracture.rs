@@ -7,11 +7,13 @@
 //! the load axis is reported against `45 deg + phi / 2`.
 //!
 //! The end force is divided by the load-bearing section rather than the geometric one:
-//! the section is calibrated on the intact bar, as the gauge stress over the end stress
-//! at half the strength. For the 2D bars the two agree within 0.5 %;
-//! the 3D FCC bar's compliant surface layer (the elastic cases report it too) carries
-//! 11 % less than the gauge at the same strain, so its end force over the geometric
-//! section (`peak_end_stress`, reported) sits 8 % below the strength.
+//! the section is calibrated on the intact bar, as the least-squares ratio of the gauge
+//! stress to the end stress between a quarter and three quarters of the strength
+//! (`section_factor`, reported). The free faces' compliant surface layer carries less
+//! than the gauge at the same strain: the factor is 1.015 for the 2D bars and 1.13-1.14
+//! for the 3D FCC ones (the elastic cases report the same layer), so the 3D end force
+//! over the geometric section (`peak_end_stress`, reported) sits 8-12 % below the
+//! strength.
 //!
 //! Why the end force and not the gauge average: once pairs break the load path
 //! localises. In the 2D Mohr-Coulomb tensor bar, with every breakable pair broken, the
@@ -333,8 +335,9 @@ impl Case {
         let Some(f) = &scene.fracture else {
             bail!("case {}: no [fracture]", self.name);
         };
-        // The section is calibrated at half the strength, well inside the elastic range.
-        let half = 0.5 * self.strength()?;
+        // The section is calibrated between a quarter and three quarters of the strength,
+        // inside the elastic range.
+        let half = [0.25 * self.strength()?, 0.75 * self.strength()?];
         let start = std::time::Instant::now();
         let out = match (&f.criterion, self.dim) {
             (CriterionConfig::MaxNormalStress { tensile_strength }, 2) => run_case::<D2, _>(
@@ -438,6 +441,18 @@ impl Case {
             result("first_break_stress", out.first_any, Some(0.05)),
             result("gauge_break_stress", out.first_core, gauge_tol),
         ];
+        // Reported: 1 on a uniform section.
+        res.push(CaseResult::new(
+            self.name,
+            dim,
+            self.lattice,
+            "section_factor",
+            1.0,
+            out.section,
+            None,
+            out.automata,
+            wall,
+        ));
         if matches!(self.criterion, Criterion::MohrCoulombFace) {
             let expected = if self.compression {
                 45.0 + 0.5 * PHI
@@ -461,6 +476,8 @@ impl Case {
 }
 
 struct Outcome {
+    /// Gauge stress over end stress of the intact bar.
+    section: Real,
     /// Largest end force over the load-bearing section, Pa: the end stress scaled by
     /// the gauge-to-end stress ratio of the intact bar at half the strength.
     peak: Real,
@@ -482,7 +499,7 @@ fn run_case<Dm: SceneDim, S: SwitchingCriterion<Dm>>(
     scene: &Scene,
     criterion: S,
     compression: bool,
-    calibrate: Real,
+    calibrate: [Real; 2],
 ) -> Result<Outcome> {
     let b = build::<Dm>(scene)?;
     let mask = match &scene.fracture {
@@ -517,10 +534,10 @@ fn run_case<Dm: SceneDim, S: SwitchingCriterion<Dm>>(
     let area = crate::build::cross_section(&b.packing, 1);
     let mut peak: Real = 0.0;
     let mut peak_gauge: Real = 0.0;
-    // Gauge stress over end stress of the intact bar at half the strength (1 for a
-    // uniform section; above 1 where the free faces' compliant surface layer carries
-    // less).
-    let mut section = Real::NAN;
+    // Gauge stress over end stress of the intact bar (1 for a uniform section; above 1
+    // where the free faces' compliant surface layer carries less): the least-squares
+    // slope through the origin over the calibration window, sums `(sig end, end^2)`.
+    let mut fit: (Real, Real) = (0.0, 0.0);
     let mut first_any = Real::NAN;
     let mut first_core = Real::NAN;
     let mut first_angle = Real::NAN;
@@ -533,8 +550,9 @@ fn run_case<Dm: SceneDim, S: SwitchingCriterion<Dm>>(
             Dm::component(&s.reactions[ends[0]], 1) - Dm::component(&s.reactions[ends[1]], 1);
         let end = -sign * 0.5 * force / area;
         peak = peak.max(end);
-        if section.is_nan() && sig >= calibrate && s.broken_pairs() == 0 {
-            section = sig / end;
+        if sig >= calibrate[0] && sig <= calibrate[1] && s.broken_pairs() == 0 {
+            fit.0 += sig * end;
+            fit.1 += end * end;
         }
         let broken = s.broken_pairs();
         if broken > 0 && first_any.is_nan() {
@@ -567,7 +585,12 @@ fn run_case<Dm: SceneDim, S: SwitchingCriterion<Dm>>(
         }
     }
     s.check_finite()?;
+    if fit.1 == 0.0 {
+        bail!("no step of the intact bar fell in the section calibration window");
+    }
+    let section = fit.0 / fit.1;
     Ok(Outcome {
+        section,
         peak: peak * section,
         peak_end: peak,
         peak_gauge,
