@@ -5,6 +5,7 @@
 //! JSON: `{"cases":[{"name","dimension","lattice","quantity","expected","measured",
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
+mod contact;
 mod critical_step;
 pub mod elastic;
 mod figure;
@@ -116,6 +117,9 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for c in fracture::cases(quick).iter().filter(|c| keep(c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
+    for c in contact::cases(quick).iter().filter(|c| keep(c.name)) {
+        crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
+    }
     Ok(())
 }
 
@@ -154,6 +158,12 @@ pub fn cases(
         out.extend(case.run(rows, figures)?);
     }
     for case in fracture::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in contact::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
