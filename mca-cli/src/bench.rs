@@ -17,6 +17,7 @@ use mca_core::math::{Dim, D2, D3};
 use mca_core::response::ResponseFunction;
 use mca_core::solver::{Solver, Timers};
 use mca_core::switching::{Never, SwitchingCriterion};
+use mca_models::fracture::MaxNormalStress;
 use mca_models::LinearElastic;
 use serde::Serialize;
 use std::path::Path;
@@ -24,6 +25,9 @@ use std::time::Instant;
 
 /// Automaton size of every bench specimen, m.
 const SPACING: f64 = 1e-3;
+/// Tensile strength of the `fracture` runs, Pa: above the bench's load, so no pair
+/// breaks and the runs time the checks, not a fragmentation.
+const FRACTURE_STRENGTH: f64 = 1e9;
 
 /// One measured run; field names are the `mca bench --json` contract.
 #[derive(Clone, Debug, Serialize)]
@@ -91,6 +95,9 @@ enum Model {
     Elastic,
     Plastic,
     PlasticInf,
+    /// Elastic with a tension cut-off above the load and the new-contact search on: the
+    /// cost of switching and of the search's rebuild check on an intact block.
+    Fracture,
 }
 
 impl Model {
@@ -99,6 +106,7 @@ impl Model {
             Model::Elastic => "elastic",
             Model::Plastic => "plastic",
             Model::PlasticInf => "plastic-inf",
+            Model::Fracture => "fracture",
         }
     }
 }
@@ -109,6 +117,14 @@ fn scene(spec: &Spec) -> Result<Scene> {
         "yield_stress = 20e6\nhardening = { kind = \"linear\", slope = 1e9, slope_kind = \"plastic\" }\n"
     } else {
         ""
+    };
+    let fracture = if spec.model == Model::Fracture {
+        format!(
+            "[fracture]\ncriterion = {{ kind = \"max-normal-stress\", tensile_strength = \
+             {FRACTURE_STRENGTH:e} }}\nnew_contacts = true\n\n"
+        )
+    } else {
+        String::new()
     };
     let (header, lattice, shape, free) = if spec.dim == 3 {
         // FCC: sqrt(2) automata per d^3.
@@ -137,7 +153,7 @@ fn scene(spec: &Spec) -> Result<Scene> {
          [[group]]\nname = \"bottom\"\nside = \"y-min\"\n\n[[group]]\nname = \"top\"\nside = \"y-max\"\n\n\
          [[boundary]]\ngroup = \"bottom\"\nvelocity = [{}]\n\n\
          [[boundary]]\ngroup = \"top\"\nvelocity = [{}]\n\n\
-         [run]\nsteps = 1000\n",
+         {fracture}[run]\nsteps = 1000\n",
         free[0], free[1]
     );
     toml::from_str(&text).map_err(|e| anyhow!("bench scene: {e}"))
@@ -208,6 +224,13 @@ fn run_dim<D: SceneDim>(spec: &Spec, work: f64) -> Result<BenchRun> {
             work,
         ),
         Model::Plastic | Model::PlasticInf => time(&b, plastic_model(&b)?, Never, spec, work),
+        Model::Fracture => time(
+            &b,
+            LinearElastic::new(b.materials.clone())?,
+            MaxNormalStress::new(FRACTURE_STRENGTH)?,
+            spec,
+            work,
+        ),
     }
 }
 
@@ -259,13 +282,16 @@ fn specs(quick: bool, threads: &[usize]) -> Vec<Spec> {
             }
         }
     }
-    // What the elastic path would pay for the plastic code.
-    v.push(Spec {
-        model: Model::PlasticInf,
-        dim: 3,
-        target: 100_000,
-        threads: 1,
-    });
+    // What the elastic path would pay for the plastic code, and for switching with the
+    // new-contact search.
+    for model in [Model::PlasticInf, Model::Fracture] {
+        v.push(Spec {
+            model,
+            dim: 3,
+            target: 100_000,
+            threads: 1,
+        });
+    }
     for &model in &[Model::Elastic, Model::Plastic] {
         for &t in threads {
             v.push(Spec {

@@ -70,6 +70,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             + cap(&self.rotation_fixed)
             + cap(&self.external_force)
             + cap(&self.reactions)
+            + cap(&self.switch_list)
+            + cap(&self.switch_flags)
             + self.contacts.heap_bytes();
         automata + pairs + incidence + bcs + scratch
     }

@@ -115,6 +115,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     pub watch_reference: Option<WatchReference>,
     // Pairs switching this step (scratch of the switching pass).
     switch_list: Vec<u32>,
+    /// Per-pair switch decisions of the step (scratch of [`Solver::switch_pairs`]).
+    switch_flags: Vec<bool>,
     // Search for new contacts (formulation 9.2).
     contacts: contact_search::ContactSearch<D>,
 }
@@ -225,6 +227,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             external_force: vec![D::Vector::zero(); n],
             watch_reference: None,
             switch_list: Vec::new(),
+            switch_flags: Vec::new(),
             contacts: contact_search::ContactSearch::new(
                 packing,
                 config.new_contacts.skin,
@@ -356,7 +359,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         if S::ACTIVE {
             self.contact_law();
             self.switch_pairs();
-            timers::lap(&mut t, &mut self.timers.pair_update);
+            timers::lap(&mut t, &mut self.timers.switching);
             // Contacts and switches changed pair forces after the stress gather.
             stress_final = false;
         }

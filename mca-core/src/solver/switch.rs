@@ -7,11 +7,13 @@
 //! most once per step.
 
 use super::contact::friction_cap;
+use super::par::CHUNK;
 use super::state::pair_state;
 use super::Solver;
 use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::{PairView, SwitchingCriterion};
+use rayon::prelude::*;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// The criterion's view of pair `k` on the current state.
@@ -37,6 +39,19 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
     }
 
+    /// Whether pair `k` switches this step: a linked pair that the criterion breaks, or
+    /// a closed, compressed unlinked pair that it bonds.
+    fn switches(&self, k: usize) -> bool {
+        if self.pairs.state[k] == pair_state::LINKED {
+            self.criterion.breaks(&self.pair_view(k))
+        } else {
+            S::CAN_BOND
+                && self.pairs.active[k]
+                && self.pairs.sigma[k] < 0.0
+                && self.criterion.bonds(&self.pair_view(k))
+        }
+    }
+
     /// Number of pairs broken so far and not bonded again (half the sum of the
     /// per-automaton counts `automata.broken`).
     pub fn broken_pairs(&self) -> u64 {
@@ -56,22 +71,31 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// its forces (continuity) and resumes the linked law.
     pub(super) fn switch_pairs(&mut self) {
         self.gather_stress();
+        // The decisions in parallel (each pair reads the shared pre-switch state and
+        // writes its own flag), then the list in pair order.
+        let mut flags = std::mem::take(&mut self.switch_flags);
+        flags.resize(self.pairs.len(), false);
+        {
+            let this = &*self;
+            flags
+                .par_chunks_mut(CHUNK)
+                .enumerate()
+                .for_each(|(c, chunk)| {
+                    for (o, flag) in chunk.iter_mut().enumerate() {
+                        *flag = this.switches(c * CHUNK + o);
+                    }
+                });
+        }
         let mut list = std::mem::take(&mut self.switch_list);
         list.clear();
-        for k in 0..self.pairs.len() {
-            let state = self.pairs.state[k];
-            if state == pair_state::LINKED {
-                if self.criterion.breaks(&self.pair_view(k)) {
-                    list.push(k as u32);
-                }
-            } else if S::CAN_BOND
-                && self.pairs.active[k]
-                && self.pairs.sigma[k] < 0.0
-                && self.criterion.bonds(&self.pair_view(k))
-            {
-                list.push(k as u32);
-            }
-        }
+        list.extend(
+            flags
+                .iter()
+                .enumerate()
+                .filter(|(_, &f)| f)
+                .map(|(k, _)| k as u32),
+        );
+        self.switch_flags = flags;
         let fr = self.config.friction;
         let mut released: Real = 0.0;
         let mut work: Real = 0.0;

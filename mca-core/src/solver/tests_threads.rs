@@ -3,6 +3,7 @@
 use super::*;
 use crate::material::IsotropicElastic;
 use crate::math::{SymTensor, D3};
+use crate::switching::PairView;
 
 /// Elastic response with a toy radial return (`M = min(1, k / |dev s|)`), so the plastic
 /// passes run too.
@@ -59,11 +60,29 @@ type Outcome = (Vec<[Real; 3]>, Vec<[Real; 3]>, Vec<Real>, Real);
 /// Runs 30 steps of a block with random initial velocities and spins on `threads`
 /// threads; returns positions, angular velocities, pair forces and the pair work.
 fn run(threads: usize, plastic: bool) -> Outcome {
+    run_with(threads, plastic, Never).0
+}
+
+/// Breaks a linked pair whose stretch exceeds a threshold.
+struct Stretch(Real);
+impl SwitchingCriterion<D3> for Stretch {
+    fn breaks(&self, pair: &PairView<'_, D3>) -> bool {
+        pair.stretch.abs() > self.0
+    }
+}
+
+/// [`run`] with a switching criterion; also returns the pair states.
+fn run_with<S: SwitchingCriterion<D3>>(
+    threads: usize,
+    plastic: bool,
+    criterion: S,
+) -> (Outcome, Vec<u8>) {
     let d = 1e-3;
     let packing = block(18, d);
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
-    let mut s: Solver<D3, Toy> = Solver::new(&packing, Toy { e, plastic }, Never, cfg).unwrap();
+    let mut s: Solver<D3, Toy, S> =
+        Solver::new(&packing, Toy { e, plastic }, criterion, cfg).unwrap();
     let mut seed = 99u64;
     let mut rnd = || {
         seed = seed
@@ -82,10 +101,13 @@ fn run(threads: usize, plastic: bool) -> Outcome {
     pool.install(|| s.run(30)).unwrap();
     let v = |x: &Vec<<D3 as Dim>::Vector>| x.iter().map(|p| [p.x, p.y, p.z]).collect();
     (
-        v(&s.automata.pos),
-        v(&s.automata.angvel),
-        s.pairs.sigma.clone(),
-        s.energy.pair_work,
+        (
+            v(&s.automata.pos),
+            v(&s.automata.angvel),
+            s.pairs.sigma.clone(),
+            s.energy.pair_work,
+        ),
+        s.pairs.state.clone(),
     )
 }
 
@@ -97,4 +119,15 @@ fn one_and_two_threads_are_bit_identical() {
         assert!(one.2.iter().any(|&x| x != 0.0));
         assert_eq!(one, two, "plastic = {plastic}");
     }
+}
+
+/// Switching decides in parallel; the broken set and every force are the same on one
+/// and two threads.
+#[test]
+fn fracture_is_bit_identical_on_one_and_two_threads() {
+    let one = run_with(1, false, Stretch(8e-6));
+    let two = run_with(2, false, Stretch(8e-6));
+    let broken = one.1.iter().filter(|&&x| x != 0).count();
+    assert!(broken > 0 && broken < one.1.len(), "{broken} broken");
+    assert_eq!(one, two);
 }

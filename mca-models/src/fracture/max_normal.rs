@@ -30,7 +30,16 @@ impl MaxNormalStress {
 impl<D: Dim> SwitchingCriterion<D> for MaxNormalStress {
     #[inline]
     fn breaks(&self, pair: &PairView<'_, D>) -> bool {
-        pair_stress(pair).principal()[0] >= self.strength
+        let s = pair_stress(pair);
+        // sigma_1 <= p + sqrt(2/3 s:s) for the deviator s, with equality in uniaxial
+        // tension: below the strength by more than round-off, the eigenvalues are not
+        // needed.
+        let d = s.deviator();
+        let bound = s.mean() + (2.0 / 3.0 * d.ddot(&d)).sqrt();
+        if bound < self.strength * (1.0 - 1e-12) {
+            return false;
+        }
+        s.principal()[0] >= self.strength
     }
 }
 
@@ -58,5 +67,21 @@ mod tests {
         assert!(SwitchingCriterion::<D3>::breaks(&c, &view::<D3>(&s, n)));
         assert!(MaxNormalStress::new(-1.0).is_err());
         assert!(MaxNormalStress::new(Real::NAN).is_err());
+    }
+
+    proptest::proptest! {
+        /// The shortcut never changes a decision: on random pair stresses the criterion
+        /// agrees with the largest eigenvalue against the strength.
+        #[test]
+        fn shortcut_agrees_with_the_eigenvalues(
+            c in proptest::array::uniform6(-100e6..100e6f64),
+            strength in 1e6..80e6f64,
+        ) {
+            let crit = MaxNormalStress::new(strength).unwrap();
+            let s = Sym3 { c };
+            let n = D3::vector(&[0.0, 1.0, 0.0]);
+            let breaks = SwitchingCriterion::<D3>::breaks(&crit, &view::<D3>(&s, n));
+            proptest::prop_assert_eq!(breaks, s.principal()[0] >= strength);
+        }
     }
 }
