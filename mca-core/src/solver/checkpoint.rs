@@ -337,8 +337,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             ColumnData::U32(p.closed_steps.clone()),
         );
         w.f64s("pairs.dr", 1, p.dr.clone());
-        w.vectors("pairs.dl", &p.dl);
-        w.vectors("pairs.dphi", &p.dphi);
+        // `pairs.dl` and `pairs.dphi` are scratch of a step, rebuilt by the next one.
         w.put(
             "pairs.active",
             1,
@@ -522,8 +521,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             gap: pone("pairs.gap")?,
             closed_steps: r.u32s("pairs.closed_steps", 1, m)?.to_vec(),
             dr: pone("pairs.dr")?,
-            dl: r.vectors("pairs.dl", m)?,
-            dphi: r.vectors("pairs.dphi", m)?,
+            // Scratch of a step: sized for this solver below.
+            dl: Vec::new(),
+            dphi: Vec::new(),
             active: r.u8s("pairs.active", m)?.iter().map(|&b| b != 0).collect(),
         };
         let mut bodies = self.rigid.bodies.clone();
@@ -558,6 +558,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             self.incidence = super::Incidence::new(n, &new_pairs.ij);
         }
         self.pairs = new_pairs;
+        self.pairs.fit_increments(Self::KEEP_INCREMENTS);
         self.contacts.build_pos = build_pos;
         self.contacts.builds = builds;
         self.reactions = reactions;

@@ -1,8 +1,12 @@
-//! Pair kinematics (formulation 2) and the rotation of stored pair vectors with the
-//! pair frame (7.3). Runs in parallel over pairs; each pair writes only its own entries.
+//! Pair kinematics (formulation 2), the rotation of stored pair vectors with the pair
+//! frame (7.3), and the elastic shear and couple increments (3.5, 7.2), which do not
+//! depend on the pivot solve. Runs in parallel over pairs; each pair writes only its
+//! own entries. The pair work of the shear and couple is summed per fixed chunk, then
+//! over chunks in order.
 
-use super::par::CHUNK;
+use super::par::{ordered_sum, DisjointSlice, CHUNK};
 use super::state::pair_state;
+use super::update::couple_increment;
 use super::Solver;
 use crate::math::{Dim, VectorSpace};
 use crate::response::ResponseFunction;
@@ -10,13 +14,33 @@ use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
-    /// Step 3-4: distance change from positions, sliding of the contact point including
-    /// the spins, relative rotation; tilt and twirl of the stored shear and couple.
+    /// Whether a step keeps the sliding and rotation increments of every pair
+    /// (`pairs.dl`, `pairs.dphi`) for the passes after the pair update: the plastic
+    /// re-split, the contact law and switching. Otherwise those arrays stay empty.
+    pub(super) const KEEP_INCREMENTS: bool = R::HAS_CORRECTION || S::ACTIVE;
+
+    /// Steps 3-4 and the shear and couple part of step 5: distance change from
+    /// positions, sliding of the contact point including the spins, relative rotation;
+    /// tilt and twirl of the stored shear and couple, then their elastic increments for
+    /// the pairs that transmit force.
     pub(super) fn pair_kinematics(&mut self) {
         let dt = self.config.dt;
         let a = &self.automata;
         let p = &mut self.pairs;
-        let (ij, lever, state) = (&p.ij, &p.lever, &p.state);
+        let (ij, lever, state, compliance, cs, area) = (
+            &p.ij,
+            &p.lever,
+            &p.state,
+            &p.compliance,
+            &p.couple_stiffness,
+            &p.area,
+        );
+        let keep = Self::KEEP_INCREMENTS;
+        let (dl_all, dphi_all) = (
+            DisjointSlice::new(&mut p.dl[..]),
+            DisjointSlice::new(&mut p.dphi[..]),
+        );
+        let mut parts = std::mem::take(&mut self.chunk_sums);
         (
             p.tau.par_chunks_mut(CHUNK),
             p.couple.par_chunks_mut(CHUNK),
@@ -25,15 +49,26 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             p.dist.par_chunks_mut(CHUNK),
             p.normal.par_chunks_mut(CHUNK),
             p.dr.par_chunks_mut(CHUNK),
-            p.dl.par_chunks_mut(CHUNK),
-            p.dphi.par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(
-                |(c, (tau_c, couple_c, gap_c, active_c, dist_c, normal_c, dr_c, dl_c, dphi_c))| {
+            .map(
+                |(c, (tau_c, couple_c, gap_c, active_c, dist_c, normal_c, dr_c))| {
                     let base = c * CHUNK;
-                    for l in 0..tau_c.len() {
+                    let len = tau_c.len();
+                    // SAFETY: each chunk takes its own pair range.
+                    let (dl_c, dphi_c) = if keep {
+                        unsafe {
+                            (
+                                dl_all.range(base, base + len),
+                                dphi_all.range(base, base + len),
+                            )
+                        }
+                    } else {
+                        (Default::default(), Default::default())
+                    };
+                    let mut work = 0.0;
+                    for l in 0..len {
                         let k = base + l;
                         let [i, j] = ij[k];
                         let (i, j) = (i as usize, j as usize);
@@ -65,8 +100,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         if now > 0.0 {
                             tau = tau * (mag / now);
                         }
-                        tau_c[l] = tau;
-                        couple_c[l] =
+                        let mut couple =
                             D::twirl_ang(&D::tilt_ang(&couple_c[l], &n_old, &n), &n, twirl);
                         let mut dr = r - r_old;
                         if S::ACTIVE && state[k] != pair_state::LINKED {
@@ -86,13 +120,31 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                                 active_c[l] = true;
                             }
                         }
+                        if active_c[l] {
+                            // Elastic shear and couple increments (3.5, 7.2) and their
+                            // mid-point work.
+                            let t_new = tau + dl * (1.0 / compliance[k]);
+                            let m_new = couple + couple_increment::<D>(&n, &dphi, cs[k]);
+                            work += area[k] * ((tau + t_new).dot(&dl) * 0.5)
+                                + (couple + m_new).dot(&dphi) * 0.5;
+                            tau = t_new;
+                            couple = m_new;
+                        }
+                        tau_c[l] = tau;
+                        couple_c[l] = couple;
                         dist_c[l] = r;
                         normal_c[l] = n;
                         dr_c[l] = dr;
-                        dl_c[l] = dl;
-                        dphi_c[l] = dphi;
+                        if keep {
+                            dl_c[l] = dl;
+                            dphi_c[l] = dphi;
+                        }
                     }
+                    work
                 },
-            );
+            )
+            .collect_into_vec(&mut parts);
+        self.energy.pair_work += ordered_sum(&parts);
+        self.chunk_sums = parts;
     }
 }

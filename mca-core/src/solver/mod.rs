@@ -180,6 +180,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let inertia = packing.inertias(&mass);
         let automata = Automata::from_packing(packing, mass, inertia);
         let mut pairs = Pairs::from_packing(packing);
+        pairs.fit_increments(Self::KEEP_INCREMENTS);
         let incidence = Incidence::new(automata.len(), &pairs.ij);
         for k in 0..pairs.len() {
             let [i, j] = pairs.ij[k];

@@ -97,9 +97,10 @@ pub struct Pairs<D: Dim> {
     pub closed_steps: Vec<u32>,
     /// Distance increment of this step (the part that enters the normal law), m.
     pub dr: Vec<Real>,
-    /// Tangential sliding increment of this step, m.
+    /// Tangential sliding increment of this step, m (kept only for the passes after the
+    /// pair update: plasticity, contacts and switching; empty otherwise).
     pub dl: Vec<D::Vector>,
-    /// Relative rotation increment of this step, rad.
+    /// Relative rotation increment of this step, rad (kept as `dl`; empty otherwise).
     pub dphi: Vec<D::AngVector>,
     /// Whether the pair transmits force this step.
     pub active: Vec<bool>,
@@ -294,6 +295,18 @@ impl<D: Dim> Pairs<D> {
         compact(&mut self.dl, keep);
         compact(&mut self.dphi, keep);
         compact(&mut self.active, keep);
+    }
+
+    /// Sizes the per-step increments `dl` and `dphi`: one entry per pair when `keep`,
+    /// none otherwise (they are scratch of a step, so their values do not matter).
+    pub(super) fn fit_increments(&mut self, keep: bool) {
+        if keep {
+            self.dl.resize(self.len(), D::Vector::zero());
+            self.dphi.resize(self.len(), D::AngVector::zero());
+        } else {
+            self.dl = Vec::new();
+            self.dphi = Vec::new();
+        }
     }
 
     /// Number of pairs.

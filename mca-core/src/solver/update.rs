@@ -1,42 +1,38 @@
-//! Step 5 (second half): the elastic pair update with the solved pivot increments
-//! (formulation 3.4, 3.5, 7.2), the lever-arm split and the pair work. Runs in parallel
+//! Step 5 (second half): the elastic normal update with the solved pivot increments
+//! (formulation 3.4), the lever-arm split and the normal part of the pair work; the
+//! shear and couple increments (3.5, 7.2) are added with the kinematics. Runs in parallel
 //! over pairs; the work is summed per fixed chunk, then over chunks in order.
 
 use super::par::{ordered_sum, CHUNK};
 use super::Solver;
-use crate::math::{Dim, Real, VectorSpace};
+use crate::math::{Dim, Real};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
-    /// Updates the normal and shear specific forces and the couples of every pair that
-    /// transmits force, the lever arms, `sigma_zz` of plane strain, and the pair work.
+    /// Updates the normal specific force of every pair that transmits force, the lever
+    /// arms, `sigma_zz` of plane strain, and the normal part of the pair work (the shear
+    /// and couple were updated with the kinematics).
     pub(super) fn update_pairs(&mut self) {
         let au = &mut self.automata;
         let p = &mut self.pairs;
         let consts = &self.consts;
         let (material, dpivot) = (&au.material, &au.dpivot);
-        let (ij, active, weight, compliance, q0) =
-            (&p.ij, &p.active, &p.weight, &p.compliance, &p.q0);
-        let (dr_all, dl_all, dphi_all, normal, cs, area) = (
+        let (ij, active, weight, compliance, q0, dr_all, area) = (
+            &p.ij,
+            &p.active,
+            &p.weight,
+            &p.compliance,
+            &p.q0,
             &p.dr,
-            &p.dl,
-            &p.dphi,
-            &p.normal,
-            &p.couple_stiffness,
             &p.area,
         );
         let mut parts = std::mem::take(&mut self.chunk_sums);
-        (
-            p.sigma.par_chunks_mut(CHUNK),
-            p.lever.par_chunks_mut(CHUNK),
-            p.tau.par_chunks_mut(CHUNK),
-            p.couple.par_chunks_mut(CHUNK),
-        )
+        (p.sigma.par_chunks_mut(CHUNK), p.lever.par_chunks_mut(CHUNK))
             .into_par_iter()
             .enumerate()
-            .map(|(c, (sigma, lever, tau, couple))| {
+            .map(|(c, (sigma, lever))| {
                 let base = c * CHUNK;
                 let mut work = 0.0;
                 for l in 0..sigma.len() {
@@ -48,25 +44,14 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let (i, j) = (i as usize, j as usize);
                     let ci = &consts[material[i] as usize];
                     let cj = &consts[material[j] as usize];
-                    let w = weight[k];
-                    let c = compliance[k];
                     let dr = dr_all[k];
                     let pi = ci.c * dpivot[i];
-                    let ds = normal_increment(dr, c, w, pi, cj.c * dpivot[j]);
+                    let ds = normal_increment(dr, compliance[k], weight[k], pi, cj.c * dpivot[j]);
                     let s_old = sigma[l];
                     let s_new = s_old + ds;
                     sigma[l] = s_new;
                     lever[l] += q0[k][0] * (ds - pi) / ci.two_g;
-                    let dl = dl_all[k];
-                    let t_old = tau[l];
-                    let t_new = t_old + dl * (1.0 / c);
-                    tau[l] = t_new;
-                    let dphi = dphi_all[k];
-                    let m_old = couple[l];
-                    let m_new = m_old + couple_increment::<D>(&normal[k], &dphi, cs[k]);
-                    couple[l] = m_new;
-                    work += area[k] * (0.5 * (s_old + s_new) * dr + (t_old + t_new).dot(&dl) * 0.5)
-                        + (m_old + m_new).dot(&dphi) * 0.5;
+                    work += area[k] * (0.5 * (s_old + s_new) * dr);
                 }
                 work
             })
