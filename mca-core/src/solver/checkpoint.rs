@@ -559,6 +559,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
         self.pairs = new_pairs;
         self.pairs.fit_increments(Self::KEEP_INCREMENTS);
+        self.pairs_changed();
         self.contacts.build_pos = build_pos;
         self.contacts.builds = builds;
         self.reactions = reactions;

@@ -10,6 +10,10 @@
 //! pass of a step stores them, with the neighbour index, per incidence entry, so each
 //! Jacobi sweep is one sparse matrix-vector product over the incidence. Both passes run
 //! in parallel over automata, each writing only its own entries.
+//!
+//! Without switching (pairs never start or stop transmitting force) the coefficients
+//! and the diagonal are the same every step: the first step stores them with the
+//! per-entry factor `a_ij` and each further step only gathers the right-hand side.
 
 use super::config::MeanStressScheme;
 use super::par::{DisjointSlice, CHUNK};
@@ -33,6 +37,13 @@ pub(super) struct PivotWork {
     coef: Vec<Real>,
     /// Neighbour automaton per incidence entry.
     other: Vec<u32>,
+    /// Per incidence entry `a_ij` (0 for pairs that transmit no force), kept between
+    /// steps when the coefficients are (empty otherwise).
+    scale: Vec<Real>,
+    /// Sum of the off-diagonal coefficients of each automaton, kept with `scale`.
+    off: Vec<Real>,
+    /// Whether `coef`, `other`, `diag`, `scale` and `off` hold this solver's pairs.
+    pub(super) fresh: bool,
 }
 
 impl PivotWork {
@@ -44,12 +55,20 @@ impl PivotWork {
             next: vec![0.0; n],
             coef: Vec::new(),
             other: Vec::new(),
+            scale: Vec::new(),
+            off: Vec::new(),
+            fresh: false,
         }
     }
 
     /// Heap bytes, bytes.
     pub(super) fn heap_bytes(&self) -> usize {
-        (self.rhs.capacity() + self.diag.capacity() + self.next.capacity() + self.coef.capacity())
+        (self.rhs.capacity()
+            + self.diag.capacity()
+            + self.next.capacity()
+            + self.coef.capacity()
+            + self.scale.capacity()
+            + self.off.capacity())
             * size_of::<Real>()
             + self.other.capacity() * size_of::<u32>()
     }
@@ -66,14 +85,23 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             0.0
         };
         let explicit = matches!(self.config.mean_stress, MeanStressScheme::Explicit);
+        // Coefficients that stay valid between steps (no switching, no contacts); the
+        // explicit scheme needs the unscaled face factors and builds them every step.
+        let keep = !S::ACTIVE && !explicit;
         let w = &mut self.pivot_work;
-        let ne = self.incidence.entries.len();
-        w.rhs.resize(n, 0.0);
-        w.diag.resize(n, 0.0);
-        w.next.resize(n, 0.0);
-        w.coef.resize(ne, 0.0);
-        w.other.resize(ne, 0);
-        {
+        if keep && w.fresh {
+            self.pivot_rhs();
+        } else {
+            let ne = self.incidence.entries.len();
+            w.rhs.resize(n, 0.0);
+            w.diag.resize(n, 0.0);
+            w.next.resize(n, 0.0);
+            w.coef.resize(ne, 0.0);
+            w.other.resize(ne, 0);
+            let (ns, ne_s) = if keep { (n, ne) } else { (0, 0) };
+            w.scale.resize(ne_s, 0.0);
+            w.off.resize(ns, 0.0);
+            w.fresh = keep;
             let au = &self.automata;
             let p = &self.pairs;
             let consts = &self.consts;
@@ -81,9 +109,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let dpd = self.config.mode.pivot_dim();
             let offsets = &inc.offsets;
             // Each chunk of automata writes the entries of its own automata.
-            let (coef_all, other_all) = (
+            let (coef_all, other_all, scale_all, off_all) = (
                 DisjointSlice::new(&mut w.coef[..]),
                 DisjointSlice::new(&mut w.other[..]),
+                DisjointSlice::new(&mut w.scale[..]),
+                DisjointSlice::new(&mut w.off[..]),
             );
             w.rhs
                 .par_chunks_mut(CHUNK)
@@ -95,9 +125,20 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let e0 = offsets[base] as usize;
                     let e1 = offsets[base + rhs.len()] as usize;
                     // SAFETY: the entry ranges of different automaton chunks are
-                    // disjoint (the incidence offsets increase).
+                    // disjoint (the incidence offsets increase), and so are their
+                    // automaton ranges.
                     let (coef, other) =
                         unsafe { (coef_all.range(e0, e1), other_all.range(e0, e1)) };
+                    let (scale, off_kept) = if keep {
+                        unsafe {
+                            (
+                                scale_all.range(e0, e1),
+                                off_all.range(base, base + rhs.len()),
+                            )
+                        }
+                    } else {
+                        (Default::default(), Default::default())
+                    };
                     for l in 0..rhs.len() {
                         let a = base + l;
                         let ca = consts[au.material[a] as usize];
@@ -114,6 +155,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             other[e - e0] = o;
                             if !p.active[k] {
                                 coef[e - e0] = 0.0;
+                                if keep {
+                                    scale[e - e0] = 0.0;
+                                }
                                 continue;
                             }
                             let s = p.area[k] * p.q0[k][side];
@@ -123,15 +167,22 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                                 (1.0 - p.weight[k], p.weight[k])
                             };
                             let dr_c = p.dr[k] / p.compliance[k];
-                            b += s * inv * dr_c;
-                            dsum += s * inv * w_self;
+                            let si = s * inv;
+                            if keep {
+                                scale[e - e0] = si;
+                            }
+                            b += si * dr_c;
+                            dsum += si * w_self;
                             theta += s * dr_c / ca.two_g;
-                            let cf = s * inv * w_other * consts[au.material[o as usize] as usize].c;
+                            let cf = si * w_other * consts[au.material[o as usize] as usize].c;
                             coef[e - e0] = cf;
                             off += cf;
                         }
                         rhs[l] = b;
                         diag[l] = ca.c * (dsum + z);
+                        if keep {
+                            off_kept[l] = off;
+                        }
                         next[l] = if explicit {
                             ca.k_d * theta / au.volume[a]
                         } else {
@@ -141,6 +192,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     }
                 });
         }
+        let w = &mut self.pivot_work;
         std::mem::swap(&mut self.automata.dpivot, &mut w.next);
         match self.config.mean_stress {
             MeanStressScheme::Explicit => 0,
@@ -161,6 +213,36 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 sweeps
             }
         }
+    }
+
+    /// The right-hand side `b_i` and the local predictor of every automaton from the
+    /// stored factors `a_ij` (the coefficients are those of the last full pass).
+    fn pivot_rhs(&mut self) {
+        let w = &mut self.pivot_work;
+        let p = &self.pairs;
+        let inc = &self.incidence;
+        let (scale, diag, off) = (&w.scale, &w.diag, &w.off);
+        w.rhs
+            .par_chunks_mut(CHUNK)
+            .zip(w.next.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (rhs, next))| {
+                let base = c * CHUNK;
+                for l in 0..rhs.len() {
+                    let a = base + l;
+                    let (lo, hi) = (inc.offsets[a] as usize, inc.offsets[a + 1] as usize);
+                    let mut b = 0.0;
+                    for (&si, &ent) in scale[lo..hi].iter().zip(&inc.entries[lo..hi]) {
+                        if si == 0.0 {
+                            continue;
+                        }
+                        let k = (ent >> 1) as usize;
+                        b += si * (p.dr[k] / p.compliance[k]);
+                    }
+                    rhs[l] = b;
+                    next[l] = b / (1.0 - diag[a] - off[a]);
+                }
+            });
     }
 
     /// One Jacobi sweep from `automata.dpivot` into it: diagonal-solved

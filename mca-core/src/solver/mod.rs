@@ -77,7 +77,9 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     pub criterion: S,
     /// Automata.
     pub automata: Automata<D, R::State>,
-    /// Pairs.
+    /// Pairs. A step of a scene without switching reuses the pivot coefficients of the
+    /// pairs from its first step: after changing pairs, their constants or the
+    /// automaton volumes by hand, call [`Solver::pairs_changed`].
     pub pairs: Pairs<D>,
     /// Pairs of each automaton.
     pub incidence: Incidence,
@@ -232,6 +234,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 S::ACTIVE && config.new_contacts.enabled,
             ),
         })
+    }
+
+    /// Drops the coefficients cached from the pairs (the next step rebuilds them).
+    pub fn pairs_changed(&mut self) {
+        self.pivot_work.fresh = false;
     }
 
     /// Elastic split constants of each material in the scene's mode.
