@@ -109,6 +109,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     plastic_work: plastic::PlasticWork<D, R::State>,
     // Per-chunk partial sums of the parallel passes (scratch, kept between steps).
     chunk_sums: Vec<Real>,
+    // Per-chunk damping and external work of the second half kick (scratch).
+    chunk_pairs: Vec<[Real; 2]>,
     // Velocity-condition masks: per automaton and component, the condition index + 1.
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
@@ -223,6 +225,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             pivot_work: mean_stress::PivotWork::new(n),
             plastic_work,
             chunk_sums: Vec::new(),
+            chunk_pairs: Vec::new(),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
