@@ -38,6 +38,12 @@ fn twirl3(v: &Vector3<Real>, n: &Vector3<Real>, angle: Real) -> Vector3<Real> {
         return *v;
     }
     let (s, c) = angle.sin_cos();
+    rodrigues(v, n, s, c)
+}
+
+/// Rotation of `v` about the unit axis `n` by the angle of sine `s` and cosine `c`.
+#[inline(always)]
+fn rodrigues(v: &Vector3<Real>, n: &Vector3<Real>, s: Real, c: Real) -> Vector3<Real> {
     v * c + n.cross(v) * s + n * (n.dot(v) * (1.0 - c))
 }
 
@@ -113,6 +119,19 @@ impl Dim for D3 {
     fn twirl_ang(w: &Self::AngVector, n: &Self::Vector, angle: Real) -> Self::AngVector {
         twirl3(w, n, angle)
     }
+    #[inline]
+    fn twirl_both(
+        v: &Self::Vector,
+        w: &Self::AngVector,
+        n: &Self::Vector,
+        angle: Real,
+    ) -> (Self::Vector, Self::AngVector) {
+        if angle == 0.0 {
+            return (*v, *w);
+        }
+        let (s, c) = angle.sin_cos();
+        (rodrigues(v, n, s, c), rodrigues(w, n, s, c))
+    }
     fn rotation_identity() -> Self::Rotation {
         Matrix3::identity()
     }
@@ -172,6 +191,18 @@ mod tests {
         let tt = D3::tilt(&t, &a, &b);
         assert!(tt.dot(&b).abs() < 1e-15);
         assert!((tt.norm() - t.norm()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn twirl_both_matches_the_single_twirls() {
+        let n = Vector3::new(0.6, 0.0, 0.8);
+        let v = Vector3::new(0.3, -1.2, 0.7);
+        let w = Vector3::new(-2.0, 0.5, 0.1);
+        for angle in [0.0, 1e-7, -0.3, 2.0] {
+            let (a, b) = D3::twirl_both(&v, &w, &n, angle);
+            assert_eq!(a, D3::twirl(&v, &n, angle));
+            assert_eq!(b, D3::twirl_ang(&w, &n, angle));
+        }
     }
 
     #[test]

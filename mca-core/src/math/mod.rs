@@ -64,6 +64,17 @@ pub trait Dim: Copy + Clone + Default + Debug + Send + Sync + PartialEq + 'stati
     fn twirl(v: &Self::Vector, n: &Self::Vector, angle: Real) -> Self::Vector;
     /// The same twirl for an angular vector (identity in 2D).
     fn twirl_ang(w: &Self::AngVector, n: &Self::Vector, angle: Real) -> Self::AngVector;
+    /// [`Dim::twirl`] of `v` and [`Dim::twirl_ang`] of `w` by the same `angle` (rad)
+    /// about `n`, with the same results as the two calls (one sine and cosine).
+    #[inline]
+    fn twirl_both(
+        v: &Self::Vector,
+        w: &Self::AngVector,
+        n: &Self::Vector,
+        angle: Real,
+    ) -> (Self::Vector, Self::AngVector) {
+        (Self::twirl(v, n, angle), Self::twirl_ang(w, n, angle))
+    }
     /// Identity rotation.
     fn rotation_identity() -> Self::Rotation;
     /// Rotation from angles in degrees: `[theta]` about `z` in 2D; `[z, y, x]`

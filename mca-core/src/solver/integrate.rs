@@ -148,10 +148,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                                 let wk = w_mid.get(k);
                                 let mut tk = tq.get(k);
                                 let before = tk;
-                                tk -= damp.local
-                                    * tk.abs()
-                                    * wk.signum()
-                                    * (wk != 0.0) as u8 as Real;
+                                tk -=
+                                    damp.local * tk.abs() * wk.signum() * (wk != 0.0) as u8 as Real;
                                 tk -= damp.viscous * inertia[i] * wk;
                                 dissipated += (before - tk) * wk * dt;
                                 tq.set(k, tk);
@@ -165,8 +163,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                                 .as_ref()
                                 .map_or(0.0, |p| p.at(t));
                             let vm = v_mid.get(k);
-                            external +=
-                                mass[i] * (vk - vm) * 0.5 * (vk + vm) - f.get(k) * h * vm;
+                            external += mass[i] * (vk - vm) * 0.5 * (vk + vm) - f.get(k) * h * vm;
                             v.set(k, vk);
                         }
                     }

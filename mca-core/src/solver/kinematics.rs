@@ -93,15 +93,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let dphi = (a.angvel[j] - a.angvel[i]) * dt;
                         let twirl = 0.5 * D::ang_along(&(a.angvel[i] + a.angvel[j]), &n) * dt;
                         let tau_old = tau_c[l];
-                        let mut tau = D::twirl(&D::tilt(&tau_old, &n_old, &n), &n, twirl);
+                        let (mut tau, mut couple) = D::twirl_both(
+                            &D::tilt(&tau_old, &n_old, &n),
+                            &D::tilt_ang(&couple_c[l], &n_old, &n),
+                            &n,
+                            twirl,
+                        );
                         let mag = tau_old.norm();
                         tau -= n * n.dot(&tau);
                         let now = tau.norm();
                         if now > 0.0 {
                             tau = tau * (mag / now);
                         }
-                        let mut couple =
-                            D::twirl_ang(&D::tilt_ang(&couple_c[l], &n_old, &n), &n, twirl);
                         let mut dr = r - r_old;
                         if S::ACTIVE && state[k] != pair_state::LINKED {
                             // Gap memory (formulation 9.1): only the closing part of dr loads.
