@@ -77,7 +77,9 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     pub criterion: S,
     /// Automata.
     pub automata: Automata<D, R::State>,
-    /// Pairs.
+    /// Pairs. A step of a scene without switching reuses the pivot coefficients of the
+    /// pairs from its first step: after changing pairs, their constants or the
+    /// automaton volumes by hand, call [`Solver::pairs_changed`].
     pub pairs: Pairs<D>,
     /// Pairs of each automaton.
     pub incidence: Incidence,
@@ -107,6 +109,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     plastic_work: plastic::PlasticWork<D, R::State>,
     // Per-chunk partial sums of the parallel passes (scratch, kept between steps).
     chunk_sums: Vec<Real>,
+    // Per-chunk damping and external work of the second half kick (scratch).
+    chunk_pairs: Vec<[Real; 2]>,
     // Velocity-condition masks: per automaton and component, the condition index + 1.
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
@@ -182,6 +186,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let inertia = packing.inertias(&mass);
         let automata = Automata::from_packing(packing, mass, inertia);
         let mut pairs = Pairs::from_packing(packing);
+        pairs.fit_increments(Self::KEEP_INCREMENTS);
         let incidence = Incidence::new(automata.len(), &pairs.ij);
         for k in 0..pairs.len() {
             let [i, j] = pairs.ij[k];
@@ -222,6 +227,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             pivot_work: mean_stress::PivotWork::new(n),
             plastic_work,
             chunk_sums: Vec::new(),
+            chunk_pairs: Vec::new(),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
             external_force: vec![D::Vector::zero(); n],
@@ -234,6 +240,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 S::ACTIVE && config.new_contacts.enabled,
             ),
         })
+    }
+
+    /// Drops the coefficients cached from the pairs (the next step rebuilds them).
+    pub fn pairs_changed(&mut self) {
+        self.pivot_work.fresh = false;
     }
 
     /// Elastic split constants of each material in the scene's mode.
