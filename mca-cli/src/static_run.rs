@@ -232,6 +232,7 @@ pub fn run<D: SceneDim>(
         built.config.mode,
         built.config.couple_factors,
     )?;
+    let model_s = start.elapsed().as_secs_f64();
     let duration = built.steps as Real * built.config.dt;
     let problem = StaticProblem::new(
         &model,
@@ -240,11 +241,13 @@ pub fn run<D: SceneDim>(
         true,
     )
     .context("cannot set up the static problem")?;
+    let t_state = Instant::now();
     let mut solver = runner::solver(
         built,
         LinearElastic::new(built.materials.clone())?,
         mca_core::switching::Never,
     )?;
+    let state_s = t_state.elapsed().as_secs_f64();
     let columns = series::columns(built);
     let mut rows = Vec::new();
     let mut csv = match &opts.out {
@@ -294,10 +297,17 @@ pub fn run<D: SceneDim>(
     let mut last_report = None;
     let mut worst_support: Real = 0.0;
     let mut reaction_scale: Real = 0.0;
+    let (mut first_step_s, mut steps_s) = (0.0, 0.0);
     for k in 1..=load_steps {
         let t = duration * k as Real / load_steps as Real;
         let ld = loads(built, t);
+        let t_step = Instant::now();
         let sol = problem.solve(&constraints(built, t), &ld)?;
+        let step_s = t_step.elapsed().as_secs_f64();
+        steps_s += step_s;
+        if k == 1 {
+            first_step_s = step_s;
+        }
         worst_support = worst_support.max(sol.support_reaction);
         for r in &sol.reactions {
             reaction_scale = reaction_scale.max(r.norm());
@@ -337,7 +347,7 @@ pub fn run<D: SceneDim>(
     if !opts.quiet {
         println!(
             "static solve: {} unknowns, {} nonzeros, {} linear solver, {} automatic supports",
-            problem.tangent().matrix.n,
+            problem.total_unknowns(),
             problem.size().1,
             problem.method(),
             problem.supports().len()
@@ -362,6 +372,14 @@ pub fn run<D: SceneDim>(
                 r.solve_seconds,
                 r.residual,
                 start.elapsed().as_secs_f64()
+            );
+            println!(
+                "  phases: model {model_s:.3} s, assembly {:.3} s, reduced system {:.3} s, \
+                 {setup} {:.3} s, solver state {state_s:.3} s, load steps {steps_s:.3} s \
+                 (first {first_step_s:.3} s), frames {output_s:.3} s",
+                r.assemble_seconds,
+                r.reduce_seconds,
+                r.factor_seconds - r.reduce_seconds,
             );
         }
     }

@@ -20,38 +20,89 @@ pub struct Csr {
     pub cols: usize,
     /// Row pointers (`rows + 1`).
     pub ptr: Vec<usize>,
-    /// Column index of each stored entry.
-    pub idx: Vec<usize>,
+    /// Column index of each stored entry (32 bits: a quarter less memory traffic in
+    /// the products, which are bound by it).
+    pub idx: Vec<u32>,
     /// Value of each stored entry.
     pub val: Vec<Real>,
 }
 
 impl Csr {
-    /// The block `a[rows, cols]` of a symmetric [`SparseMatrix`] (its columns read as
-    /// rows) with the symmetric scaling `s`: entry `(r, c)` is `s_r a_rc s_c`. `rows` and
-    /// `cols` are index ranges of `a`.
-    pub fn block(
+    /// A block of the sub-matrix `a[keep, cols]` of a symmetric [`SparseMatrix`] (its
+    /// columns read as rows): row `r` is row `keep[r]` of `a` for `r` in `rows`; `pos`
+    /// maps a column of `a` to its new index (`usize::MAX`: dropped, and it must be
+    /// increasing, so the columns stay sorted), of which the range `cols` is kept
+    /// (shifted to start at 0). With the symmetric scaling `s` (indexed by new index,
+    /// rows and columns alike: a principal sub-matrix), entry `(r, c)` is
+    /// `s_r a[keep_r, .] s_c`. Rows are built in parallel.
+    pub fn select(
         a: &SparseMatrix,
-        s: &[Real],
+        keep: &[usize],
+        pos: &[usize],
+        s: Option<&[Real]>,
         rows: std::ops::Range<usize>,
         cols: std::ops::Range<usize>,
     ) -> Csr {
-        let mut ptr = Vec::with_capacity(rows.len() + 1);
-        ptr.push(0);
-        let mut idx = Vec::new();
-        let mut val = Vec::new();
-        for r in rows.clone() {
-            for k in a.col_ptr[r]..a.col_ptr[r + 1] {
-                let c = a.row_idx[k];
+        #[inline]
+        fn each(
+            (a, keep, pos, s): (&SparseMatrix, &[usize], &[usize], Option<&[Real]>),
+            cols: &std::ops::Range<usize>,
+            r: usize,
+            mut f: impl FnMut(usize, Real),
+        ) {
+            let g = keep[r];
+            for k in a.col_ptr[g]..a.col_ptr[g + 1] {
+                let c = pos[a.row_idx[k]];
                 if cols.contains(&c) {
-                    idx.push(c - cols.start);
-                    val.push(a.values[k] * s[r] * s[c]);
+                    let v = match s {
+                        Some(s) => a.values[k] * s[r] * s[c],
+                        None => a.values[k],
+                    };
+                    f(c - cols.start, v);
                 }
             }
-            ptr.push(idx.len());
         }
+        assert!(cols.len() <= u32::MAX as usize, "select: too many columns");
+        let ctx = (a, keep, pos, s);
+        let nr = rows.len();
+        let mut len = vec![0usize; nr];
+        len.par_chunks_mut(ROW_CHUNK)
+            .enumerate()
+            .for_each(|(ch, out)| {
+                for (q, l) in out.iter_mut().enumerate() {
+                    each(ctx, &cols, rows.start + ch * ROW_CHUNK + q, |_, _| *l += 1);
+                }
+            });
+        let mut ptr = Vec::with_capacity(nr + 1);
+        ptr.push(0usize);
+        for l in len {
+            ptr.push(ptr.last().unwrap() + l);
+        }
+        let nnz = *ptr.last().unwrap();
+        let mut idx = vec![0u32; nnz];
+        let mut val = vec![0.0; nnz];
+        let mut parts = Vec::with_capacity(nr.div_ceil(ROW_CHUNK));
+        let (mut ri, mut rv) = (&mut idx[..], &mut val[..]);
+        for ch in 0..nr.div_ceil(ROW_CHUNK) {
+            let (r0, r1) = (ch * ROW_CHUNK, ((ch + 1) * ROW_CHUNK).min(nr));
+            let l = ptr[r1] - ptr[r0];
+            let (hi, ti) = std::mem::take(&mut ri).split_at_mut(l);
+            let (hv, tv) = std::mem::take(&mut rv).split_at_mut(l);
+            (ri, rv) = (ti, tv);
+            parts.push((r0, r1, hi, hv));
+        }
+        parts.into_par_iter().for_each(|(r0, r1, hi, hv)| {
+            let mut w = 0;
+            for r in r0..r1 {
+                each(ctx, &cols, rows.start + r, |c, v| {
+                    hi[w] = c as u32;
+                    hv[w] = v;
+                    w += 1;
+                });
+            }
+        });
         Csr {
-            rows: rows.len(),
+            rows: nr,
             cols: cols.len(),
             ptr,
             idx,
@@ -69,7 +120,7 @@ impl Csr {
         (0..self.rows)
             .map(|r| {
                 (self.ptr[r]..self.ptr[r + 1])
-                    .find(|&k| self.idx[k] == r)
+                    .find(|&k| self.idx[k] as usize == r)
                     .map_or(0.0, |k| self.val[k])
             })
             .collect()
@@ -86,7 +137,7 @@ impl Csr {
                     let r = r0 + q;
                     let mut s = 0.0;
                     for k in self.ptr[r]..self.ptr[r + 1] {
-                        s += self.val[k] * x[self.idx[k]];
+                        s += self.val[k] * x[self.idx[k] as usize];
                     }
                     *v = s;
                 }
@@ -104,7 +155,7 @@ impl Csr {
                     let r = r0 + q;
                     let mut s = b[r];
                     for k in self.ptr[r]..self.ptr[r + 1] {
-                        s -= self.val[k] * x[self.idx[k]];
+                        s -= self.val[k] * x[self.idx[k] as usize];
                     }
                     *v = s;
                 }
@@ -115,18 +166,18 @@ impl Csr {
     pub fn transpose(&self) -> Csr {
         let mut count = vec![0usize; self.cols + 1];
         for &c in &self.idx {
-            count[c + 1] += 1;
+            count[c as usize + 1] += 1;
         }
         for c in 0..self.cols {
             count[c + 1] += count[c];
         }
         let mut next = count.clone();
-        let mut idx = vec![0usize; self.nnz()];
+        let mut idx = vec![0u32; self.nnz()];
         let mut val = vec![0.0; self.nnz()];
         for r in 0..self.rows {
             for k in self.ptr[r]..self.ptr[r + 1] {
-                let c = self.idx[k];
-                idx[next[c]] = r;
+                let c = self.idx[k] as usize;
+                idx[next[c]] = r as u32;
                 val[next[c]] = self.val[k];
                 next[c] += 1;
             }
@@ -143,9 +194,21 @@ impl Csr {
     /// The product `self * b` (Gustavson's row-by-row algorithm, rows in parallel
     /// chunks, each row's columns sorted).
     pub fn matmul(&self, b: &Csr) -> Csr {
+        self.product(b, None)
+    }
+
+    /// The smoothed prolongator `self - diag(w) a self` of a tentative prolongator
+    /// `self`, in one pass (no stored product).
+    pub fn smoothed(&self, a: &Csr, w: &[Real]) -> Csr {
+        a.product(self, Some((self, w)))
+    }
+
+    /// `self * b`, or `c - diag(w) self * b` with `Some((c, w))` (`c` of the shape of
+    /// the product).
+    fn product(&self, b: &Csr, minus: Option<(&Csr, &[Real])>) -> Csr {
         assert_eq!(self.cols, b.rows, "matmul: inner dimensions differ");
         let chunk = 1024;
-        let parts: Vec<(Vec<usize>, Vec<usize>, Vec<Real>)> = (0..self.rows.div_ceil(chunk))
+        let parts: Vec<(Vec<usize>, Vec<u32>, Vec<Real>)> = (0..self.rows.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
                 let (r0, r1) = (c * chunk, ((c + 1) * chunk).min(self.rows));
@@ -157,10 +220,22 @@ impl Csr {
                 let mut val = Vec::new();
                 for r in r0..r1 {
                     cols.clear();
+                    let f = match minus {
+                        Some((c, w)) => {
+                            for l in c.ptr[r]..c.ptr[r + 1] {
+                                let q = c.idx[l] as usize;
+                                mark[q] = r;
+                                acc[q] = c.val[l];
+                                cols.push(q);
+                            }
+                            -w[r]
+                        }
+                        None => 1.0,
+                    };
                     for k in self.ptr[r]..self.ptr[r + 1] {
-                        let (j, a) = (self.idx[k], self.val[k]);
+                        let (j, a) = (self.idx[k] as usize, f * self.val[k]);
                         for l in b.ptr[j]..b.ptr[j + 1] {
-                            let c = b.idx[l];
+                            let c = b.idx[l] as usize;
                             if mark[c] != r {
                                 mark[c] = r;
                                 acc[c] = 0.0;
@@ -171,7 +246,7 @@ impl Csr {
                     }
                     cols.sort_unstable();
                     for &c in &cols {
-                        idx.push(c);
+                        idx.push(c as u32);
                         val.push(acc[c]);
                     }
                     len.push(cols.len());
@@ -200,60 +275,13 @@ impl Csr {
         }
     }
 
-    /// `self - b` for matrices of the same shape.
-    pub fn sub(&self, b: &Csr) -> Csr {
-        let mut ptr = Vec::with_capacity(self.rows + 1);
-        ptr.push(0);
-        let mut idx = Vec::with_capacity(self.nnz() + b.nnz());
-        let mut val = Vec::with_capacity(self.nnz() + b.nnz());
-        for r in 0..self.rows {
-            let (mut p, mut q) = (self.ptr[r], b.ptr[r]);
-            let (pe, qe) = (self.ptr[r + 1], b.ptr[r + 1]);
-            while p < pe || q < qe {
-                let cp = if p < pe { self.idx[p] } else { usize::MAX };
-                let cq = if q < qe { b.idx[q] } else { usize::MAX };
-                if cp == cq {
-                    idx.push(cp);
-                    val.push(self.val[p] - b.val[q]);
-                    p += 1;
-                    q += 1;
-                } else if cp < cq {
-                    idx.push(cp);
-                    val.push(self.val[p]);
-                    p += 1;
-                } else {
-                    idx.push(cq);
-                    val.push(-b.val[q]);
-                    q += 1;
-                }
-            }
-            ptr.push(idx.len());
-        }
-        Csr {
-            rows: self.rows,
-            cols: self.cols,
-            ptr,
-            idx,
-            val,
-        }
-    }
-
-    /// Scales row `r` by `d[r]`.
-    pub fn scale_rows(&mut self, d: &[Real]) {
-        for r in 0..self.rows {
-            for k in self.ptr[r]..self.ptr[r + 1] {
-                self.val[k] *= d[r];
-            }
-        }
-    }
-
     /// As a [`SparseMatrix`] (square matrices; the compressed-column form of a
     /// symmetric matrix is its compressed-row form).
     pub fn to_sparse(&self) -> SparseMatrix {
         SparseMatrix {
             n: self.rows,
             col_ptr: self.ptr.clone(),
-            row_idx: self.idx.clone(),
+            row_idx: self.idx.iter().map(|&c| c as usize).collect(),
             values: self.val.clone(),
         }
     }

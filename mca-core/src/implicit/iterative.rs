@@ -25,6 +25,7 @@ use super::precond_jacobi::BlockJacobi;
 use super::sparse::SparseMatrix;
 use crate::error::{Error, Result};
 use crate::math::Real;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Relative residual of the inner pivot solves.
@@ -94,7 +95,8 @@ enum Precond {
 pub struct IterativeSolver {
     n_m: usize,
     scale: Vec<Real>,
-    a_mm: Csr,
+    /// Shared with the finest multigrid level.
+    a_mm: Arc<Csr>,
     a_mp: Csr,
     a_pm: Csr,
     a_pp: Csr,
@@ -103,8 +105,11 @@ pub struct IterativeSolver {
     pp_sign: Real,
     precond: Precond,
     opts: IterativeOptions,
-    /// Preconditioner set-up time, s.
+    /// Set-up time (blocks and preconditioner), s.
     pub setup_seconds: Real,
+    /// Part of [`IterativeSolver::setup_seconds`] spent taking the equilibrated blocks
+    /// out of the matrix, s.
+    pub blocks_seconds: Real,
     /// Condensed solution of the previous solve (equilibrated), the start of the next.
     last: std::sync::Mutex<Option<Vec<Real>>>,
 }
@@ -116,11 +121,15 @@ impl core::fmt::Debug for IterativeSolver {
 }
 
 impl IterativeSolver {
-    /// Sets up the solver of `a` (symmetric), whose first `n_m` unknowns are motion
-    /// components (automaton `b` owning `node_ptr[b]..node_ptr[b + 1]`) and the rest
-    /// pivots; `null` holds `modes` rigid-body modes at the motion unknowns, row by row.
+    /// Sets up the solver of the principal sub-matrix `a[keep, keep]` of the symmetric
+    /// `a` (`keep` increasing, not formed: its blocks are taken from `a` directly, and
+    /// `a` is dropped before the preconditioner is built), whose
+    /// first `n_m` unknowns are motion components (automaton `b` owning
+    /// `node_ptr[b]..node_ptr[b + 1]`) and the rest pivots; `null` holds `modes`
+    /// rigid-body modes at the motion unknowns, row by row.
     pub fn new(
-        a: &SparseMatrix,
+        a: SparseMatrix,
+        keep: &[usize],
         n_m: usize,
         node_ptr: Vec<usize>,
         null: &[Real],
@@ -128,12 +137,11 @@ impl IterativeSolver {
         opts: IterativeOptions,
     ) -> Result<Self> {
         let t0 = Instant::now();
-        let n = a.n;
-        let scale: Vec<Real> = a
-            .diagonal()
+        let n = keep.len();
+        let scale: Vec<Real> = keep
             .iter()
-            .map(|d| {
-                let d = d.abs();
+            .map(|&i| {
+                let d = a.get(i, i).abs();
                 if d > 0.0 && d.is_finite() {
                     1.0 / d.sqrt()
                 } else {
@@ -141,10 +149,20 @@ impl IterativeSolver {
                 }
             })
             .collect();
-        let a_mm = Csr::block(a, &scale, 0..n_m, 0..n_m);
-        let a_mp = Csr::block(a, &scale, 0..n_m, n_m..n);
-        let a_pm = Csr::block(a, &scale, n_m..n, 0..n_m);
-        let a_pp = Csr::block(a, &scale, n_m..n, n_m..n);
+        let mut pos = vec![usize::MAX; a.n];
+        for (q, &i) in keep.iter().enumerate() {
+            pos[i] = q;
+        }
+        let block = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| {
+            Csr::select(&a, keep, &pos, Some(&scale), rows, cols)
+        };
+        let a_mm = Arc::new(block(0..n_m, 0..n_m));
+        let a_mp = block(0..n_m, n_m..n);
+        let a_pm = block(n_m..n, 0..n_m);
+        let a_pp = block(n_m..n, n_m..n);
+        drop(pos);
+        drop(a);
+        let blocks_seconds = t0.elapsed().as_secs_f64();
         let dpp = a_pp.diagonal();
         let pp_sign = if dpp.first().is_some_and(|&d| d < 0.0) {
             -1.0
@@ -172,7 +190,7 @@ impl IterativeSolver {
                 let null: Vec<Real> = (0..n_m * modes)
                     .map(|k| null[k] / scale[k / modes])
                     .collect();
-                Precond::Amg(Amg::new(a_mm.clone(), node_ptr, null, modes)?)
+                Precond::Amg(Amg::new(Arc::clone(&a_mm), node_ptr, null, modes)?)
             }
         };
         Ok(IterativeSolver {
@@ -187,6 +205,7 @@ impl IterativeSolver {
             precond,
             opts,
             setup_seconds: t0.elapsed().as_secs_f64(),
+            blocks_seconds,
             last: std::sync::Mutex::new(None),
         })
     }
@@ -209,11 +228,45 @@ impl IterativeSolver {
 
     /// Stored entries of the operator and preconditioner matrices (memory estimate).
     pub fn stored_entries(&self) -> usize {
-        let base = self.a_mm.nnz() + self.a_mp.nnz() + self.a_pm.nnz() + self.a_pp.nnz();
+        let base = self.nonzeros();
         match &self.precond {
-            Precond::Amg(m) => base + (m.complexity() * self.a_mm.nnz() as Real) as usize,
+            Precond::Amg(m) => base + ((m.complexity() - 1.0) * self.a_mm.nnz() as Real) as usize,
             Precond::Jacobi(_) => base,
         }
+    }
+
+    /// Order of the reduced system (motion and pivot unknowns).
+    pub fn len(&self) -> usize {
+        self.n_m + self.a_pp.rows
+    }
+
+    /// True for a system without unknowns.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Stored entries of the reduced matrix (its four blocks).
+    pub fn nonzeros(&self) -> usize {
+        self.a_mm.nnz() + self.a_mp.nnz() + self.a_pm.nnz() + self.a_pp.nnz()
+    }
+
+    /// `y = A x` with the reduced matrix itself (not equilibrated), from its blocks.
+    pub fn apply(&self, x: &[Real], y: &mut [Real]) {
+        let n_m = self.n_m;
+        let xs: Vec<Real> = x.iter().zip(&self.scale).map(|(x, s)| x / s).collect();
+        let (xm, xp) = xs.split_at(n_m);
+        let (ym, yp) = y.split_at_mut(n_m);
+        self.a_mm.mul(xm, ym);
+        if !xp.is_empty() {
+            let mut t = vec![0.0; n_m];
+            self.a_mp.mul(xp, &mut t);
+            ym.iter_mut().zip(&t).for_each(|(y, t)| *y += t);
+            let mut t = vec![0.0; yp.len()];
+            self.a_pm.mul(xm, yp);
+            self.a_pp.mul(xp, &mut t);
+            yp.iter_mut().zip(&t).for_each(|(y, t)| *y += t);
+        }
+        y.iter_mut().zip(&self.scale).for_each(|(y, s)| *y /= s);
     }
 
     /// `y = A_pp^-1 v` by inner conjugate gradients; returns the iterations.

@@ -121,6 +121,7 @@
 // closer to the formulas than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
+mod assembly;
 mod csr;
 mod eigen;
 pub mod iterative;

@@ -263,7 +263,7 @@ impl<D: Dim> LinearModel<D> {
     }
 
     /// `z = 1/3` for the virtual `zz` face of plane strain (PE-3), else 0 (4.2).
-    fn zz_share(&self) -> Real {
+    pub(super) fn zz_share(&self) -> Real {
         if self.mode.has_virtual_zz() {
             1.0 / 3.0
         } else {
@@ -275,7 +275,7 @@ impl<D: Dim> LinearModel<D> {
     /// (length `2 nd`): the distance change row `g` (`dr = g x`), the sliding matrix
     /// `J` (`dl = J x`, `D::N` rows) and the couple stiffness applied to the relative
     /// rotation, as the local matrix `Phi^T M Phi` (`2 nd x 2 nd`, row-major).
-    fn pair_operators(&self, k: usize) -> (Vec<Real>, Vec<Vec<Real>>, Vec<Real>) {
+    pub(super) fn pair_operators(&self, k: usize) -> (Vec<Real>, Vec<Vec<Real>>, Vec<Real>) {
         let nd = self.dofs_per_automaton();
         let nr = nd - D::N;
         let p = &self.pairs[k];
@@ -329,16 +329,8 @@ impl<D: Dim> LinearModel<D> {
         (g, jac, kphi)
     }
 
-    /// Global index of local slot `l` of pair `k`.
-    #[inline]
-    fn global(&self, k: usize, l: usize) -> usize {
-        let nd = self.dofs_per_automaton();
-        let side = l / nd;
-        self.pairs[k].ij[side] as usize * nd + l % nd
-    }
-
     /// Pivot unknown slots: one per automaton with `c != 0`.
-    fn pivot_slots(&self) -> (Vec<u32>, usize) {
+    pub(super) fn pivot_slots(&self) -> (Vec<u32>, usize) {
         let mut slot = vec![u32::MAX; self.len()];
         let mut np = 0usize;
         for (a, s) in slot.iter_mut().enumerate() {
@@ -348,77 +340,6 @@ impl<D: Dim> LinearModel<D> {
             }
         }
         (slot, np)
-    }
-
-    /// Assembles the augmented tangent (see [`Tangent`]).
-    pub fn assemble(&self) -> Tangent {
-        let nd = self.dofs_per_automaton();
-        let nm = self.n_motion();
-        let m = 2 * nd;
-        let (slot, np) = self.pivot_slots();
-        let z = self.zz_share();
-        let dp = self.mode.pivot_dim();
-        let mut t: Vec<(usize, usize, Real)> =
-            Vec::with_capacity(self.pairs.len() * (m * m + 4 * m + 4) + np);
-        for k in 0..self.pairs.len() {
-            let p = &self.pairs[k];
-            let (g, jac, kphi) = self.pair_operators(k);
-            let ks = p.area / p.compliance;
-            for r in 0..m {
-                let gr = self.global(k, r);
-                for c in 0..m {
-                    let mut v = g[r] * g[c];
-                    for row in &jac {
-                        v += row[r] * row[c];
-                    }
-                    let v = ks * v + kphi[r * m + c];
-                    if v != 0.0 {
-                        t.push((gr, self.global(k, c), v));
-                    }
-                }
-            }
-            // Pivot coupling: sigma gets w_s c_s p_s from each side s.
-            let mut wc = [0.0; 2];
-            let mut ps = [usize::MAX; 2];
-            for s in 0..2 {
-                let a = p.ij[s] as usize;
-                if slot[a] == u32::MAX {
-                    continue;
-                }
-                wc[s] = p.weight[s] * self.constants(a).c;
-                ps[s] = nm + slot[a] as usize;
-                for (l, &gl) in g.iter().enumerate() {
-                    if gl != 0.0 {
-                        let v = p.area * wc[s] * gl;
-                        let row = self.global(k, l);
-                        t.push((row, ps[s], v));
-                        t.push((ps[s], row, v));
-                    }
-                }
-            }
-            let sc = p.area * p.compliance;
-            for a in 0..2 {
-                for b in 0..2 {
-                    if ps[a] != usize::MAX && ps[b] != usize::MAX {
-                        t.push((ps[a], ps[b], sc * wc[a] * wc[b]));
-                    }
-                }
-            }
-        }
-        for a in 0..self.len() {
-            if slot[a] == u32::MAX {
-                continue;
-            }
-            let ca = self.constants(a);
-            let lambda = dp * self.volume[a] * ca.c / ca.two_g;
-            let s = nm + slot[a] as usize;
-            t.push((s, s, -lambda * (1.0 - ca.c * z)));
-        }
-        Tangent {
-            matrix: SparseMatrix::from_triplets(nm + np, t),
-            n_motion: nm,
-            pivot_slot: slot,
-        }
     }
 
     /// Distance change, sliding and relative rotation of pair `k` for the motion
@@ -541,10 +462,10 @@ impl<D: Dim> LinearModel<D> {
 
     /// Pivots of automata without a pivot unknown (`c = 0`) from the pair normal forces
     /// by (4.1): they enter no force, but are part of the output.
-    pub(super) fn fill_free_pivots(&self, tangent: &Tangent, x: &[Real], pivot: &mut [Real]) {
+    pub(super) fn fill_free_pivots(&self, pivot_slot: &[u32], x: &[Real], pivot: &mut [Real]) {
         let dp = self.mode.pivot_dim();
         for a in 0..self.len() {
-            if tangent.pivot_slot[a] != u32::MAX {
+            if pivot_slot[a] != u32::MAX {
                 continue;
             }
             let mut s = 0.0;

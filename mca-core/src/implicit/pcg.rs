@@ -39,12 +39,20 @@ pub fn pcg(
     let mut r = vec![0.0; n];
     a(x, &mut r);
     r.iter_mut().zip(b).for_each(|(r, b)| *r = b - *r);
+    let mut rel = dot(&r, &r).sqrt() / bn;
+    if rel <= tol {
+        // Converged from the start (a warm start): no preconditioner application.
+        return CgOutcome {
+            iterations: 0,
+            residual: rel,
+            converged: true,
+        };
+    }
     let mut z = vec![0.0; n];
     m(&r, &mut z);
     let mut p = z.clone();
     let mut q = vec![0.0; n];
     let mut rz = dot(&r, &z);
-    let mut rel = dot(&r, &r).sqrt() / bn;
     let mut it = 0;
     while rel > tol && it < max_iter {
         a(&p, &mut q);

@@ -23,6 +23,7 @@ use super::precond_jacobi::BlockJacobi;
 use super::sparse::{FactorKind, Factorization};
 use crate::error::Result;
 use crate::math::Real;
+use std::sync::Arc;
 
 /// Degree of the Chebyshev smoother.
 pub const CHEB_DEGREE: usize = 3;
@@ -36,7 +37,8 @@ const POWER_STEPS: usize = 20;
 const MAX_LEVELS: usize = 12;
 
 struct Level {
-    a: Csr,
+    /// The level's matrix (the finest shared with the solver).
+    a: Arc<Csr>,
     smoother: BlockJacobi,
     /// Largest eigenvalue of `B^-1 A` (block-diagonal `B`), estimated.
     lambda: Real,
@@ -105,7 +107,7 @@ fn aggregate(a: &Csr, node_ptr: &[usize], node_of: &[usize]) -> (Vec<usize>, usi
         mark[b] = b;
         for r in node_ptr[b]..node_ptr[b + 1] {
             for k in a.ptr[r]..a.ptr[r + 1] {
-                let c = node_of[a.idx[k]];
+                let c = node_of[a.idx[k] as usize];
                 if mark[c] != b {
                     mark[c] = b;
                     nbr.push(c);
@@ -234,7 +236,7 @@ fn tentative(
     let mut val = Vec::new();
     for row in rows {
         for (c, v) in row {
-            idx.push(c);
+            idx.push(c as u32);
             val.push(v);
         }
         ptr.push(idx.len());
@@ -256,7 +258,7 @@ impl Amg {
     /// Builds the hierarchy of the symmetric positive definite `a`, whose node `b` owns
     /// the unknowns `node_ptr[b]..node_ptr[b + 1]`; `null` holds `modes` near-nullspace
     /// vectors row by row (`null[i * modes + m]`: mode `m` at unknown `i`).
-    pub fn new(a: Csr, node_ptr: Vec<usize>, null: Vec<Real>, modes: usize) -> Result<Self> {
+    pub fn new(a: Arc<Csr>, node_ptr: Vec<usize>, null: Vec<Real>, modes: usize) -> Result<Self> {
         let mut levels = Vec::new();
         let mut sizes = vec![a.rows];
         let mut nonzeros = vec![a.nnz()];
@@ -281,10 +283,9 @@ impl Amg {
                     .for_each(|(z, (r, d))| *z = r * d)
             });
             let omega = 4.0 / (3.0 * lam_d);
-            let mut ap = a.matmul(&pt);
             let w: Vec<Real> = dinv.iter().map(|d| omega * d).collect();
-            ap.scale_rows(&w);
-            let p = pt.sub(&ap);
+            let p = pt.smoothed(&a, &w);
+            drop(pt);
             let r = p.transpose();
             let ac = r.matmul(&a.matmul(&p));
             let smoother = BlockJacobi::new(&a, &node_ptr)?;
@@ -298,7 +299,7 @@ impl Amg {
                 p,
                 r,
             });
-            a = ac;
+            a = Arc::new(ac);
             node_ptr = cptr;
             null = cnull;
         }
@@ -334,7 +335,7 @@ impl Amg {
         }
         let lv = &self.levels[l];
         x.iter_mut().for_each(|v| *v = 0.0);
-        chebyshev(lv, b, x);
+        chebyshev(lv, b, x, true);
         let mut res = vec![0.0; b.len()];
         lv.a.residual(b, x, &mut res);
         let mut bc = vec![0.0; lv.r.rows];
@@ -343,12 +344,13 @@ impl Amg {
         self.cycle(l + 1, &bc, &mut xc);
         lv.p.mul(&xc, &mut res);
         x.iter_mut().zip(&res).for_each(|(x, c)| *x += c);
-        chebyshev(lv, b, x);
+        chebyshev(lv, b, x, false);
     }
 }
 
-/// Chebyshev smoothing of `A x = b` in `B^-1 A` on `[lambda / ratio, 1.1 lambda]`.
-fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real]) {
+/// Chebyshev smoothing of `A x = b` in `B^-1 A` on `[lambda / ratio, 1.1 lambda]`;
+/// `zero` when `x` is zero on entry (the first residual is then `b`, no product).
+fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real], zero: bool) {
     let n = b.len();
     let hi = 1.1 * lv.lambda;
     let lo = lv.lambda / CHEB_RATIO;
@@ -357,7 +359,11 @@ fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real]) {
     let sigma = theta / delta;
     let mut rho = 1.0 / sigma;
     let mut r = vec![0.0; n];
-    lv.a.residual(b, x, &mut r);
+    if zero {
+        r.copy_from_slice(b);
+    } else {
+        lv.a.residual(b, x, &mut r);
+    }
     let mut d = vec![0.0; n];
     lv.smoother.apply(&r, &mut d);
     d.iter_mut().for_each(|v| *v /= theta);

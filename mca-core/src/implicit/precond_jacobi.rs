@@ -37,7 +37,7 @@ impl BlockJacobi {
             let mut blk = DMatrix::<Real>::zeros(m, m);
             for r in s..e {
                 for k in a.ptr[r]..a.ptr[r + 1] {
-                    let c = a.idx[k];
+                    let c = a.idx[k] as usize;
                     if c >= s && c < e {
                         blk[(r - s, c - s)] = a.val[k];
                     }

@@ -1,5 +1,6 @@
 //! The linear static solve with prescribed displacements and loads.
 
+use super::csr::Csr;
 use super::iterative::{IterativeOptions, IterativeSolver};
 use super::model::{ang_basis, AutomatonStresses, LinearModel, PairForces, Tangent};
 use super::sparse::{FactorKind, Factorization};
@@ -72,8 +73,11 @@ pub struct SolveReport {
     pub inner_iterations: usize,
     /// Assembly time, s.
     pub assemble_seconds: Real,
-    /// Factorization (or preconditioner set-up) time, s.
+    /// Factorization (or preconditioner set-up) time, s, including
+    /// [`SolveReport::reduce_seconds`].
     pub factor_seconds: Real,
+    /// Time to take the reduced system (free unknowns) out of the assembled matrix, s.
+    pub reduce_seconds: Real,
     /// Solve time (with refinement and post-processing), s.
     pub solve_seconds: Real,
 }
@@ -181,7 +185,8 @@ impl LinearSolver {
 }
 
 enum Backend {
-    Direct(Factorization),
+    /// The factorization and the reduced matrix it factors (for refinement).
+    Direct(Factorization, super::sparse::SparseMatrix),
     Iterative(Box<IterativeSolver>),
 }
 
@@ -189,22 +194,26 @@ enum Backend {
 /// steps change the prescribed values and the loads, not the matrix.
 pub struct StaticProblem<'m, D: Dim> {
     model: &'m LinearModel<D>,
-    tangent: Tangent,
+    /// Pivot unknown of each automaton (see [`Tangent::pivot_slot`]).
+    pivot_slot: Vec<u32>,
+    /// Unknowns of the augmented system (motion and pivots).
+    n_total: usize,
+    /// Columns of the prescribed components at the free unknowns (row `k`: column
+    /// `fixed[k]` of the tangent at the reduced positions), for the right-hand side.
+    fixed_cols: Csr,
     /// Prescribed flag of every motion component.
     mask: Vec<bool>,
     /// Free unknowns (motion components, then every pivot), in reduced order.
     free: Vec<usize>,
     /// Prescribed motion components.
     fixed: Vec<usize>,
-    /// Reduced position of every unknown (`usize::MAX`: prescribed).
-    pos: Vec<usize>,
-    a_ff: super::sparse::SparseMatrix,
     backend: Backend,
     /// Components held at zero to remove the rigid-body modes the constraints left
     /// free (see [`StaticProblem::new`]).
     supports: Vec<usize>,
     assemble_seconds: Real,
     factor_seconds: Real,
+    reduce_seconds: Real,
 }
 
 impl<'m, D: Dim> StaticProblem<'m, D> {
@@ -258,13 +267,29 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
         for (q, &i) in free.iter().enumerate() {
             pos[i] = q;
         }
-        let a_ff = tangent.matrix.principal(&free);
+        let fixed_cols = Csr::select(
+            &tangent.matrix,
+            &fixed,
+            &pos,
+            None,
+            0..fixed.len(),
+            0..free.len(),
+        );
+        // The tangent is dropped as soon as the reduced system is taken out of it.
+        let Tangent {
+            matrix, pivot_slot, ..
+        } = tangent;
         let t1 = Instant::now();
-        let backend = match solver {
+        let (backend, reduce_seconds) = match solver {
             LinearSolver::Iterative(opts) => {
-                Backend::Iterative(Box::new(model.iterative_solver(&a_ff, &free, opts)?))
+                let it = model.iterative_solver(matrix, &free, opts)?;
+                let t = it.blocks_seconds;
+                (Backend::Iterative(Box::new(it)), t)
             }
             LinearSolver::Direct(_) | LinearSolver::Auto(_) => {
+                let a_ff = matrix.principal(&free);
+                drop(matrix);
+                let t = t1.elapsed().as_secs_f64();
                 let kind = match solver {
                     LinearSolver::Direct(k) => k,
                     _ => FactorKind::Auto,
@@ -280,33 +305,36 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
                             order.push(q);
                         }
                     }
-                    let s = tangent.pivot_slot[a];
+                    let s = pivot_slot[a];
                     if s != u32::MAX {
                         order.push(pos[nm + s as usize]);
                     }
                 }
-                Backend::Direct(Factorization::with_order(&a_ff, kind, Some(&order))?)
+                let fact = Factorization::with_order(&a_ff, kind, Some(&order))?;
+                (Backend::Direct(fact, a_ff), t)
             }
         };
         let factor_seconds = t1.elapsed().as_secs_f64();
         Ok(StaticProblem {
             model,
-            tangent,
+            pivot_slot,
+            n_total: ntot,
+            fixed_cols,
             mask,
             free,
             fixed,
-            pos,
-            a_ff,
             backend,
             supports,
             assemble_seconds,
             factor_seconds,
+            reduce_seconds,
         })
     }
 
-    /// The assembled tangent.
-    pub fn tangent(&self) -> &Tangent {
-        &self.tangent
+    /// Unknowns of the augmented system (every motion component and every pivot, the
+    /// prescribed ones included).
+    pub fn total_unknowns(&self) -> usize {
+        self.n_total
     }
 
     /// Motion components held by the automatic supports.
@@ -317,14 +345,18 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
     /// Linear solver used (`LDLT`, `LU`, `PCG+AMG` or `PCG+block-Jacobi`).
     pub fn method(&self) -> &'static str {
         match &self.backend {
-            Backend::Direct(f) => f.method(),
+            Backend::Direct(f, _) => f.method(),
             Backend::Iterative(it) => it.method(),
         }
     }
 
     /// Unknowns and stored entries of the reduced system.
     pub fn size(&self) -> (usize, usize) {
-        (self.free.len(), self.a_ff.nnz())
+        let nnz = match &self.backend {
+            Backend::Direct(_, a_ff) => a_ff.nnz(),
+            Backend::Iterative(it) => it.nonzeros(),
+        };
+        (self.free.len(), nnz)
     }
 
     /// Solves for prescribed values `constraints` (the same components as at
@@ -333,7 +365,7 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
         let model = self.model;
         let nd = model.dofs_per_automaton();
         let nm = model.n_motion();
-        let ntot = self.tangent.matrix.n;
+        let ntot = self.n_total;
         let n = model.len();
         let prescribed = model.prescribed_values(constraints)?;
         for (i, p) in prescribed.iter().enumerate() {
@@ -375,16 +407,17 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
         }
         let t2 = Instant::now();
         let mut rhs: Vec<Real> = self.free.iter().map(|&i| f[i]).collect();
-        let mut coupling = vec![0.0; self.free.len()];
-        self.tangent
-            .matrix
-            .mul_sub_add(&self.pos, &self.fixed, &fixed_val, &mut coupling);
-        for (r, c) in rhs.iter_mut().zip(&coupling) {
-            *r -= c;
+        let fc = &self.fixed_cols;
+        for (k, &v) in fixed_val.iter().enumerate() {
+            if v != 0.0 {
+                for e in fc.ptr[k]..fc.ptr[k + 1] {
+                    rhs[fc.idx[e] as usize] -= fc.val[e] * v;
+                }
+            }
         }
         let (y, residual, iterations, inner_iterations) = match &self.backend {
-            Backend::Direct(fact) => {
-                let (y, residual) = fact.solve_refined(&self.a_ff, &rhs, 3);
+            Backend::Direct(fact, a_ff) => {
+                let (y, residual) = fact.solve_refined(a_ff, &rhs, 3);
                 if !(residual.is_finite() && residual < 1e-8) {
                     return Err(Error::Invalid {
                         what: "static solve".into(),
@@ -401,7 +434,7 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
             Backend::Iterative(it) => {
                 let (y, rep) = it.solve(&rhs)?;
                 let mut ay = vec![0.0; y.len()];
-                self.a_ff.mul_vec(&y, &mut ay);
+                it.apply(&y, &mut ay);
                 let norm =
                     |v: &mut dyn Iterator<Item = Real>| v.fold(0.0 as Real, |m, x| m.max(x.abs()));
                 let bn = norm(&mut rhs.iter().copied());
@@ -417,9 +450,20 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
         for (&i, &v) in self.free.iter().zip(&y) {
             x[i] = v;
         }
-        // Reactions: K x - f on the motion rows.
-        let mut kx = vec![0.0; ntot];
-        self.tangent.matrix.mul_vec(&x, &mut kx);
+        let mut pivot = vec![0.0; n];
+        for a in 0..n {
+            let s = self.pivot_slot[a];
+            if s != u32::MAX {
+                pivot[a] = x[nm + s as usize];
+            }
+        }
+        let motion = &x[..nm];
+        model.fill_free_pivots(&self.pivot_slot, motion, &mut pivot);
+        let pairs = model.pair_forces(motion, &pivot);
+        let stresses = model.stresses(&pairs, &pivot);
+        let internal = model.internal_forces(&pairs);
+        // Reactions: K x - f on the motion rows, K x being minus the internal force.
+        let kx = |i: usize| -internal[i];
         let reactions = constraints
             .iter()
             .map(|c| {
@@ -428,7 +472,7 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
                     for k in 0..D::N {
                         let i = a as usize * nd + k;
                         let cur = r.get(k);
-                        r.set(k, cur + kx[i] - f[i]);
+                        r.set(k, cur + kx(i) - f[i]);
                     }
                 }
                 r
@@ -437,20 +481,8 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
         let support_reaction = self
             .supports
             .iter()
-            .map(|&i| (kx[i] - f[i]).abs())
+            .map(|&i| (kx(i) - f[i]).abs())
             .fold(0.0, Real::max);
-        let mut pivot = vec![0.0; n];
-        for a in 0..n {
-            let s = self.tangent.pivot_slot[a];
-            if s != u32::MAX {
-                pivot[a] = x[nm + s as usize];
-            }
-        }
-        let motion = &x[..nm];
-        model.fill_free_pivots(&self.tangent, motion, &mut pivot);
-        let pairs = model.pair_forces(motion, &pivot);
-        let stresses = model.stresses(&pairs, &pivot);
-        let internal = model.internal_forces(&pairs);
         let mut displacement = Vec::with_capacity(n);
         let mut rotation = Vec::with_capacity(n);
         for a in 0..n {
@@ -476,13 +508,14 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
             energy,
             report: SolveReport {
                 unknowns: self.free.len(),
-                nonzeros: self.a_ff.nnz(),
+                nonzeros: self.size().1,
                 method: self.method(),
                 residual,
                 iterations,
                 inner_iterations,
                 assemble_seconds: self.assemble_seconds,
                 factor_seconds: self.factor_seconds,
+                reduce_seconds: self.reduce_seconds,
                 solve_seconds,
             },
         })
@@ -539,12 +572,12 @@ impl<D: Dim> LinearModel<D> {
         Ok(prescribed)
     }
 
-    /// The iterative solver of the reduced matrix `a_ff` whose unknowns are `free`
+    /// The iterative solver of the reduced matrix `a[free, free]` whose unknowns are `free`
     /// (free motion components in automaton order, then the pivots): the automata as
     /// nodes, the rigid-body modes at the free motion components as near-nullspace.
     fn iterative_solver(
         &self,
-        a_ff: &super::sparse::SparseMatrix,
+        a: super::sparse::SparseMatrix,
         free: &[usize],
         opts: IterativeOptions,
     ) -> Result<IterativeSolver> {
@@ -568,7 +601,7 @@ impl<D: Dim> LinearModel<D> {
                 null.push(self.rigid_mode_value(&centre, size, m, i));
             }
         }
-        IterativeSolver::new(a_ff, n_m, node_ptr, &null, modes, opts)
+        IterativeSolver::new(a, free, n_m, node_ptr, &null, modes, opts)
     }
 
     /// Rigid-body mode `m` (translations first, then rotations about the centroid,
