@@ -43,9 +43,12 @@ pub struct SceneInfo {
     pub groups: Vec<(String, usize)>,
     /// `explicit` or `static` (then `steps` counts load steps).
     pub solver: String,
-    /// Memory and run time (`mca check` only).
+    /// Memory and run time of the explicit solver (`mca check` only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub estimate: Option<Estimate>,
+    /// Run time of the static solver (`mca check` of a `solver = "static"` scene).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_estimate: Option<static_run::StaticEstimate>,
 }
 
 fn info<D: Dim>(b: &Built<D>, model: &str) -> SceneInfo {
@@ -66,6 +69,7 @@ fn info<D: Dim>(b: &Built<D>, model: &str) -> SceneInfo {
             .collect(),
         solver: SolverKind::Explicit.name().into(),
         estimate: None,
+        static_estimate: None,
     }
 }
 
@@ -253,6 +257,19 @@ fn run_dim<D: SceneDim>(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome
         i.steps = steps;
         return Ok((i, Outcome::Ran(Box::new(report))));
     }
+    // `mca check` of a static scene: the static solve timed, then the explicit burst
+    // below for comparison.
+    let mut static_estimate = None;
+    if let (SolverKind::Static, Job::Check) = (scene.run.solver, what) {
+        if scene.fracture.is_some() {
+            bail!(
+                "run.solver = \"static\" solves linked elastic scenes only; remove [fracture] \
+                 or use the explicit solver"
+            );
+        }
+        let settings = static_run::StaticSettings::from_run(&scene.run)?;
+        static_estimate = Some(static_run::estimate(&b, &settings)?);
+    }
     if let Some(fr) = scene.fracture.as_ref().and_then(|f| f.friction) {
         fr.validate()
             .map_err(|e| anyhow::anyhow!("in [fracture] friction: {e}"))?;
@@ -270,13 +287,18 @@ fn run_dim<D: SceneDim>(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome
             b.config.new_contacts.skin = skin;
         }
     }
-    if b.hardening.iter().any(Option::is_some) {
+    let (mut i, out) = if b.hardening.iter().any(Option::is_some) {
         let r = plastic_model(&b)?;
-        with_criterion(scene, &b, r, "elastic-plastic", what)
+        with_criterion(scene, &b, r, "elastic-plastic", what)?
     } else {
         let r = LinearElastic::new(b.materials.clone())?;
-        with_criterion(scene, &b, r, "elastic", what)
+        with_criterion(scene, &b, r, "elastic", what)?
+    };
+    if static_estimate.is_some() {
+        i.solver = SolverKind::Static.name().into();
+        i.static_estimate = static_estimate;
     }
+    Ok((i, out))
 }
 
 fn dispatch(scene: &Scene, what: &Job) -> Result<(SceneInfo, Outcome)> {

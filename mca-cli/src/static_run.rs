@@ -20,14 +20,15 @@ use crate::scene::{LinearSolverKind, PreconditionerKind, RunConfig};
 use crate::series::{self, Series};
 use anyhow::{bail, Context, Result};
 use mca_core::implicit::{
-    Constraint, FactorKind, IterativeOptions, LinearModel, LinearSolver, Load, Preconditioner,
-    StaticProblem, StaticSolution,
+    Constraint, FactorKind, IterativeOptions, LanczosOptions, LinearModel, LinearSolver, Load,
+    Preconditioner, StaticProblem, StaticSolution,
 };
 use mca_core::math::{Dim, Real, VectorSpace};
 use mca_core::response::ResponseFunction;
 use mca_core::solver::{Profile, Solver};
 use mca_core::switching::SwitchingCriterion;
 use mca_models::LinearElastic;
+use serde::Serialize;
 use std::io::Write;
 use std::time::Instant;
 
@@ -208,13 +209,8 @@ fn fill<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
     s.last_sweeps = 0;
 }
 
-/// Runs an elastic scene with the static solver.
-pub fn run<D: SceneDim>(
-    built: &Built<D>,
-    opts: &RunOptions,
-    settings: &StaticSettings,
-) -> Result<RunReport> {
-    let load_steps = settings.load_steps;
+/// The linearised model of an elastic scene (plastic scenes are refused).
+fn linear_model<D: SceneDim>(built: &Built<D>) -> Result<LinearModel<D>> {
     if built.hardening.iter().any(Option::is_some) {
         bail!(
             "solver = \"static\" solves elastic scenes only: this scene has a plastic \
@@ -222,25 +218,131 @@ pub fn run<D: SceneDim>(
              tangent, not implemented yet; use solver = \"explicit\""
         );
     }
-    if opts.restart.is_some() || opts.checkpoint_every > 0 {
-        bail!("solver = \"static\" writes no checkpoints and cannot restart from one");
-    }
-    let start = Instant::now();
-    let model = LinearModel::new(
+    Ok(LinearModel::new(
         &built.packing,
         &built.materials,
         built.config.mode,
         built.config.couple_factors,
-    )?;
-    let model_s = start.elapsed().as_secs_f64();
+    )?)
+}
+
+/// The static problem of a scene: the prescribed components of its velocity conditions,
+/// automatic supports for the rigid-body modes they leave free, one factorization or
+/// preconditioner for every load step.
+fn static_problem<'m, D: SceneDim>(
+    built: &Built<D>,
+    model: &'m LinearModel<D>,
+    settings: &StaticSettings,
+) -> Result<StaticProblem<'m, D>> {
     let duration = built.steps as Real * built.config.dt;
-    let problem = StaticProblem::new(
-        &model,
+    StaticProblem::new(
+        model,
         &constraints(built, duration),
         settings.linear_solver,
         true,
     )
-    .context("cannot set up the static problem")?;
+    .context("cannot set up the static problem")
+}
+
+/// Scenes up to this many automata get the stable time step from the static matrix in
+/// `mca check` (restarted Lanczos with a factorization of the pivot block: seconds at
+/// 10^4 automata, minutes at 10^5).
+pub const CHECK_CRITICAL_LIMIT: usize = 20_000;
+
+/// What `mca check` measures of a static scene: the set-up and the first two load steps
+/// of the static solve, timed, and the whole run extrapolated from them.
+#[derive(Clone, Debug, Serialize)]
+pub struct StaticEstimate {
+    /// Linear solver (`LDLT`, `LU`, `PCG+AMG`, `PCG+block-Jacobi`).
+    pub linear_solver: String,
+    /// Unknowns of the reduced system.
+    pub unknowns: usize,
+    /// Stored entries of the reduced system.
+    pub nonzeros: usize,
+    /// Load steps of the run.
+    pub load_steps: u64,
+    /// Model, assembly, reduction and factorization or preconditioner set-up, s (wall).
+    pub setup_s: f64,
+    /// First load step, s (wall).
+    pub first_step_s: f64,
+    /// Conjugate-gradient iterations of the first load step (0 for a direct solve).
+    pub first_step_iterations: usize,
+    /// Second load step, s (wall; none with one load step).
+    pub later_step_s: Option<f64>,
+    /// Estimated wall time of the static run: set-up, first load step and the others at
+    /// the second's time (outputs not included), s.
+    pub run_wall_s: f64,
+    /// `2 / omega_max` of `M^-1/2 K M^-1/2`, the stable time step of the explicit solver
+    /// from the same matrix, s (scenes up to [`CHECK_CRITICAL_LIMIT`] automata).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical_time_step: Option<f64>,
+}
+
+/// Times the set-up and the first two load steps of a static scene (`mca check`).
+pub fn estimate<D: SceneDim>(
+    built: &Built<D>,
+    settings: &StaticSettings,
+) -> Result<StaticEstimate> {
+    let start = Instant::now();
+    let model = linear_model(built)?;
+    let problem = static_problem(built, &model, settings)?;
+    let setup_s = start.elapsed().as_secs_f64();
+    let duration = built.steps as Real * built.config.dt;
+    let steps = settings.load_steps;
+    let at = |k: u64| duration * k as Real / steps as Real;
+    let t0 = Instant::now();
+    let first = problem.solve(&constraints(built, at(1)), &loads(built, at(1)))?;
+    let first_step_s = t0.elapsed().as_secs_f64();
+    let later_step_s = if steps >= 2 {
+        let t1 = Instant::now();
+        problem.solve(&constraints(built, at(2)), &loads(built, at(2)))?;
+        Some(t1.elapsed().as_secs_f64())
+    } else {
+        None
+    };
+    let (unknowns, nonzeros) = problem.size();
+    let linear_solver = problem.method().to_string();
+    drop(problem);
+    let critical_time_step = if model.len() <= CHECK_CRITICAL_LIMIT {
+        Some(
+            model
+                .critical_time_step(&LanczosOptions::default())?
+                .dt_crit,
+        )
+    } else {
+        None
+    };
+    Ok(StaticEstimate {
+        linear_solver,
+        unknowns,
+        nonzeros,
+        load_steps: steps,
+        setup_s,
+        first_step_s,
+        first_step_iterations: first.report.iterations,
+        later_step_s,
+        run_wall_s: setup_s
+            + first_step_s
+            + later_step_s.unwrap_or(0.0) * (steps.saturating_sub(1)) as f64,
+        critical_time_step,
+    })
+}
+
+/// Runs an elastic scene with the static solver.
+pub fn run<D: SceneDim>(
+    built: &Built<D>,
+    opts: &RunOptions,
+    settings: &StaticSettings,
+) -> Result<RunReport> {
+    let load_steps = settings.load_steps;
+    if opts.restart.is_some() || opts.checkpoint_every > 0 {
+        bail!("solver = \"static\" writes no checkpoints and cannot restart from one");
+    }
+    let start = Instant::now();
+    let model = linear_model(built)?;
+    let model_s = start.elapsed().as_secs_f64();
+    let duration = built.steps as Real * built.config.dt;
+    let problem = static_problem(built, &model, settings)?;
     let t_state = Instant::now();
     let mut solver = runner::solver(
         built,

@@ -117,10 +117,48 @@ pub fn print_check(scene: &Path, info: &SceneInfo) {
             "  {:<22} {:.3e} automaton-steps/s ({} steps timed)",
             "speed", e.automaton_steps_per_s, e.burst_steps
         );
+        let what = if info.static_estimate.is_some() {
+            "explicit run time"
+        } else {
+            "estimated run time"
+        };
         println!(
-            "  {:<22} {}",
-            "estimated run time",
-            estimate::duration(e.run_wall_s)
+            "  {:<22} {} (estimate: {} steps at the burst's rate)",
+            what,
+            estimate::duration(e.run_wall_s),
+            info.steps
         );
+    }
+    if let Some(s) = &info.static_estimate {
+        println!(
+            "  {:<22} {}: {} unknowns, {} nonzeros",
+            "static solver", s.linear_solver, s.unknowns, s.nonzeros
+        );
+        let later = s.later_step_s.map_or(String::new(), |t| {
+            format!(", later load steps {t:.3} s each")
+        });
+        println!(
+            "  {:<22} set-up {:.3} s, first load step {:.3} s ({} iterations){later}",
+            "static timing", s.setup_s, s.first_step_s, s.first_step_iterations
+        );
+        println!(
+            "  {:<22} {} ({} load steps, outputs not included)",
+            "static run time",
+            estimate::duration(s.run_wall_s),
+            s.load_steps
+        );
+        if let Some(e) = &info.estimate {
+            println!(
+                "  {:<22} {:.1}x faster than explicit (estimates)",
+                "static / explicit",
+                e.run_wall_s / s.run_wall_s.max(1e-12)
+            );
+        }
+        if let Some(dt) = s.critical_time_step {
+            println!(
+                "  {:<22} {dt:.4e} s (2 / omega_max of the static matrix; explicit check {:.4e} s)",
+                "critical time step", info.stable_time_step
+            );
+        }
     }
 }
