@@ -162,6 +162,24 @@ impl Csr {
             });
     }
 
+    /// `y -= A x` (rows in parallel).
+    pub fn mul_sub(&self, x: &[Real], y: &mut [Real]) {
+        y[..self.rows]
+            .par_chunks_mut(ROW_CHUNK)
+            .enumerate()
+            .for_each(|(c, out)| {
+                let r0 = c * ROW_CHUNK;
+                for (q, v) in out.iter_mut().enumerate() {
+                    let r = r0 + q;
+                    let mut s = 0.0;
+                    for k in self.ptr[r]..self.ptr[r + 1] {
+                        s += self.val[k] * x[self.idx[k] as usize];
+                    }
+                    *v -= s;
+                }
+            });
+    }
+
     /// The transpose.
     pub fn transpose(&self) -> Csr {
         let mut count = vec![0usize; self.cols + 1];

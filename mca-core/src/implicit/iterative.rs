@@ -316,9 +316,7 @@ impl IterativeSolver {
         self.a_pm.mul(x, &mut t);
         let mut w = vec![0.0; np];
         *inner += self.pivot_solve(&t, &mut w)?;
-        let mut c = vec![0.0; self.n_m];
-        self.a_mp.mul(&w, &mut c);
-        y.iter_mut().zip(&c).for_each(|(y, c)| *y -= c);
+        self.a_mp.mul_sub(&w, y);
         Ok(())
     }
 

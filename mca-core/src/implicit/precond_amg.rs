@@ -23,7 +23,7 @@ use super::precond_jacobi::BlockJacobi;
 use super::sparse::{FactorKind, Factorization};
 use crate::error::Result;
 use crate::math::Real;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// Degree of the Chebyshev smoother.
 pub const CHEB_DEGREE: usize = 3;
@@ -54,6 +54,20 @@ pub struct Amg {
     sizes: Vec<usize>,
     /// Stored entries per level.
     nonzeros: Vec<usize>,
+    /// Work vectors of every level, kept between V-cycles (fresh vectors of millions of
+    /// entries cost a page fault per 4 KiB on every cycle).
+    work: Mutex<Vec<Work>>,
+}
+
+/// Work vectors of one level: the smoother's `r`, `d`, `z`, the residual, and the
+/// coarse right-hand side and correction.
+struct Work {
+    r: Vec<Real>,
+    d: Vec<Real>,
+    z: Vec<Real>,
+    res: Vec<Real>,
+    bc: Vec<Real>,
+    xc: Vec<Real>,
 }
 
 impl core::fmt::Debug for Amg {
@@ -304,11 +318,26 @@ impl Amg {
             null = cnull;
         }
         let coarse = Factorization::new(&a.to_sparse(), FactorKind::Ldlt)?;
+        let work = levels
+            .iter()
+            .map(|lv| {
+                let (n, nc) = (lv.a.rows, lv.r.rows);
+                Work {
+                    r: vec![0.0; n],
+                    d: vec![0.0; n],
+                    z: vec![0.0; n],
+                    res: vec![0.0; n],
+                    bc: vec![0.0; nc],
+                    xc: vec![0.0; nc],
+                }
+            })
+            .collect();
         Ok(Amg {
             levels,
             coarse,
             sizes,
             nonzeros,
+            work: Mutex::new(work),
         })
     }
 
@@ -324,33 +353,32 @@ impl Amg {
 
     /// One V-cycle from zero: `z ~ A^-1 r`.
     pub fn apply(&self, r: &[Real], z: &mut [Real]) {
-        self.cycle(0, r, z);
+        let mut work = self.work.lock().unwrap_or_else(|e| e.into_inner());
+        self.cycle(0, r, z, &mut work);
     }
 
-    fn cycle(&self, l: usize, b: &[Real], x: &mut [Real]) {
+    fn cycle(&self, l: usize, b: &[Real], x: &mut [Real], work: &mut [Work]) {
         if l == self.levels.len() {
             x.copy_from_slice(b);
             self.coarse.solve_in_place(x);
             return;
         }
         let lv = &self.levels[l];
+        let (w, rest) = work.split_first_mut().expect("one work set per level");
         x.iter_mut().for_each(|v| *v = 0.0);
-        chebyshev(lv, b, x, true);
-        let mut res = vec![0.0; b.len()];
-        lv.a.residual(b, x, &mut res);
-        let mut bc = vec![0.0; lv.r.rows];
-        lv.r.mul(&res, &mut bc);
-        let mut xc = vec![0.0; lv.r.rows];
-        self.cycle(l + 1, &bc, &mut xc);
-        lv.p.mul(&xc, &mut res);
-        x.iter_mut().zip(&res).for_each(|(x, c)| *x += c);
-        chebyshev(lv, b, x, false);
+        chebyshev(lv, b, x, true, w);
+        lv.a.residual(b, x, &mut w.res);
+        lv.r.mul(&w.res, &mut w.bc);
+        self.cycle(l + 1, &w.bc, &mut w.xc, rest);
+        lv.p.mul(&w.xc, &mut w.res);
+        x.iter_mut().zip(&w.res).for_each(|(x, c)| *x += c);
+        chebyshev(lv, b, x, false, w);
     }
 }
 
 /// Chebyshev smoothing of `A x = b` in `B^-1 A` on `[lambda / ratio, 1.1 lambda]`;
 /// `zero` when `x` is zero on entry (the first residual is then `b`, no product).
-fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real], zero: bool) {
+fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real], zero: bool, w: &mut Work) {
     let n = b.len();
     let hi = 1.1 * lv.lambda;
     let lo = lv.lambda / CHEB_RATIO;
@@ -358,25 +386,23 @@ fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real], zero: bool) {
     let delta = 0.5 * (hi - lo);
     let sigma = theta / delta;
     let mut rho = 1.0 / sigma;
-    let mut r = vec![0.0; n];
+    let (r, d, z) = (&mut w.r, &mut w.d, &mut w.z);
     if zero {
         r.copy_from_slice(b);
     } else {
-        lv.a.residual(b, x, &mut r);
+        lv.a.residual(b, x, r);
     }
-    let mut d = vec![0.0; n];
-    lv.smoother.apply(&r, &mut d);
+    lv.smoother.apply(r, d);
     d.iter_mut().for_each(|v| *v /= theta);
-    let mut z = vec![0.0; n];
     for _ in 1..CHEB_DEGREE {
-        x.iter_mut().zip(&d).for_each(|(x, d)| *x += d);
-        lv.a.residual(b, x, &mut r);
-        lv.smoother.apply(&r, &mut z);
+        x.iter_mut().zip(d.iter()).for_each(|(x, d)| *x += d);
+        lv.a.residual(b, x, r);
+        lv.smoother.apply(r, z);
         let rho_new = 1.0 / (2.0 * sigma - rho);
         for i in 0..n {
             d[i] = rho_new * rho * d[i] + 2.0 * rho_new / delta * z[i];
         }
         rho = rho_new;
     }
-    x.iter_mut().zip(&d).for_each(|(x, d)| *x += d);
+    x.iter_mut().zip(d.iter()).for_each(|(x, d)| *x += d);
 }
