@@ -70,9 +70,25 @@ fn steps_allocate<D: Dim, R: ResponseFunction<D>>(s: &mut Solver<D, R, Never>) -
             probe + 1,
             "the allocation counter does not count"
         );
-        let before = allocations();
-        s.run(200).unwrap();
-        allocations() - before
+        // Up to three windows of 200 steps; the fewest allocations of a window count.
+        // Rayon's work-stealing deques can grow when a worker is descheduled on a loaded
+        // machine (seen once: 2 allocations in 200 steps), which is the scheduler's, not
+        // the step's; an allocation made by every step (or every few steps) shows in
+        // every window.
+        let mut counts = Vec::with_capacity(3);
+        for _ in 0..3 {
+            let before = allocations();
+            s.run(200).unwrap();
+            let n = allocations() - before;
+            counts.push(n);
+            if n == 0 {
+                break;
+            }
+        }
+        if counts.len() > 1 {
+            eprintln!("allocations per window of 200 steps: {counts:?}");
+        }
+        counts.iter().copied().min().unwrap_or(0)
     })
 }
 
