@@ -25,7 +25,7 @@
 //! carries the local damping's share of the unbalanced force while the bar fails. At
 //! twice this end speed the Drucker-Prager hexagonal bar peaked 5.4 % above the strength,
 //! at this speed 1.6 %, at half of it 0.02 %; the 3D maximum-normal-stress bar 4.8 % and
-//! 0.4 %. The first breaks do not move with the rate (within 0.4 %).
+//! 0.4 %. The first breaks of the compression bars moved by at most 0.07 %.
 //!
 //! The bar's ends are cut a quarter automaton inside the box so that each end is a full
 //! row of automata: the hexagonal lattice at 30 deg has its sites on the box edge
