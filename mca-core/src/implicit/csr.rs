@@ -126,8 +126,18 @@ impl Csr {
             .collect()
     }
 
-    /// `y = A x` (rows in parallel).
-    pub fn mul(&self, x: &[Real], y: &mut [Real]) {
+    /// Row `r` of `A` times `x`.
+    #[inline]
+    fn row_dot(&self, r: usize, x: &[Real]) -> Real {
+        let mut s = 0.0;
+        for k in self.ptr[r]..self.ptr[r + 1] {
+            s += self.val[k] * x[self.idx[k] as usize];
+        }
+        s
+    }
+
+    /// `y[r] = f(r, y[r], (A x)[r])` for every row, rows in parallel.
+    fn rows_with(&self, x: &[Real], y: &mut [Real], f: impl Fn(usize, Real, Real) -> Real + Sync) {
         y[..self.rows]
             .par_chunks_mut(ROW_CHUNK)
             .enumerate()
@@ -135,49 +145,24 @@ impl Csr {
                 let r0 = c * ROW_CHUNK;
                 for (q, v) in out.iter_mut().enumerate() {
                     let r = r0 + q;
-                    let mut s = 0.0;
-                    for k in self.ptr[r]..self.ptr[r + 1] {
-                        s += self.val[k] * x[self.idx[k] as usize];
-                    }
-                    *v = s;
+                    *v = f(r, *v, self.row_dot(r, x));
                 }
             });
+    }
+
+    /// `y = A x` (rows in parallel).
+    pub fn mul(&self, x: &[Real], y: &mut [Real]) {
+        self.rows_with(x, y, |_, _, ax| ax);
     }
 
     /// `y = b - A x` (rows in parallel).
     pub fn residual(&self, b: &[Real], x: &[Real], y: &mut [Real]) {
-        y[..self.rows]
-            .par_chunks_mut(ROW_CHUNK)
-            .enumerate()
-            .for_each(|(c, out)| {
-                let r0 = c * ROW_CHUNK;
-                for (q, v) in out.iter_mut().enumerate() {
-                    let r = r0 + q;
-                    let mut s = b[r];
-                    for k in self.ptr[r]..self.ptr[r + 1] {
-                        s -= self.val[k] * x[self.idx[k] as usize];
-                    }
-                    *v = s;
-                }
-            });
+        self.rows_with(x, y, |r, _, ax| b[r] - ax);
     }
 
     /// `y -= A x` (rows in parallel).
     pub fn mul_sub(&self, x: &[Real], y: &mut [Real]) {
-        y[..self.rows]
-            .par_chunks_mut(ROW_CHUNK)
-            .enumerate()
-            .for_each(|(c, out)| {
-                let r0 = c * ROW_CHUNK;
-                for (q, v) in out.iter_mut().enumerate() {
-                    let r = r0 + q;
-                    let mut s = 0.0;
-                    for k in self.ptr[r]..self.ptr[r + 1] {
-                        s += self.val[k] * x[self.idx[k] as usize];
-                    }
-                    *v -= s;
-                }
-            });
+        self.rows_with(x, y, |_, v, ax| v - ax);
     }
 
     /// The transpose.
