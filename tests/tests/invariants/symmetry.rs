@@ -31,11 +31,31 @@ use mca_core::solver::MeanStressScheme;
 const MAX_STEPS: u64 = 20_000;
 
 /// Torque residual at which the spins count as in equilibrium, relative to the largest
-/// `sum_j (S q |tau| + |m|)` of an automaton. The residual stalls at 1e-10 to 2e-10 in
-/// some 2D cases without couples (round-off of the accumulated shear forces); the bound
-/// checked includes the residual itself, so this only sets how close to equilibrium
-/// the check is made.
+/// `sum_j (S q |tau| + |m|)` of an automaton. The bound checked includes the residual
+/// itself, so this only sets how close to equilibrium the check is made.
 const EQUILIBRIUM: Real = 1e-9;
+
+/// A residual below this that no longer moves also counts as equilibrium (see
+/// [`STALL_WINDOW`]).
+///
+/// On the square lattice without couples neighbouring automata can counter-rotate like
+/// gears: when `q_i omega_i = -q_j omega_j` on every pair the shear does not change, so a
+/// checkerboard pattern of pair torques left by the random load drives this mode against
+/// the viscous damping instead of relaxing. The mode is stiff only through the lever-arm
+/// differences of the order of the strain, so the residual decays on a time scale far
+/// beyond the step limit: measured, it stays at 1.44e-9 from step 3000 to 20000 (changing
+/// in the eighth digit) for a square lattice at -45.5 degrees with `nu = 0.43`, while the
+/// automata spin at a steady 4.3e-7 rad/s. It is still four orders below the lever-arm
+/// term of the bound (of the order of the strain, 1e-3), so the check keeps its power.
+const STALLED: Real = 1e-7;
+
+/// Steps over which a residual below [`STALLED`] must change by less than
+/// [`STALL_CHANGE`] (relative) to count as stationary.
+const STALL_WINDOW: u64 = 1000;
+
+/// Relative change of the residual over [`STALL_WINDOW`] steps below which it is
+/// stationary.
+const STALL_CHANGE: Real = 1e-6;
 
 fn check_symmetry<D: Setup>(case: &Case, mode: StressMode, couples: bool) -> TestResult {
     let scene = Scene::<D>::new(case, mode);
@@ -64,6 +84,7 @@ fn check_symmetry<D: Setup>(case: &Case, mode: StressMode, couples: bool) -> Tes
     }
     s.config.damping.viscous = 0.2 / scene.dt;
     let mut steps = 0;
+    let mut window_start = Real::INFINITY;
     let (torque, couple, slack, top) = loop {
         advance(&mut s)?;
         steps += 1;
@@ -92,6 +113,12 @@ fn check_symmetry<D: Setup>(case: &Case, mode: StressMode, couples: bool) -> Tes
         let worst = (0..n).map(|i| torque[i].norm() / top).fold(0.0, Real::max);
         if worst <= EQUILIBRIUM {
             break (torque, couple, slack, top);
+        }
+        if steps % STALL_WINDOW == 0 {
+            if worst <= STALLED && (worst - window_start).abs() <= STALL_CHANGE * worst {
+                break (torque, couple, slack, top);
+            }
+            window_start = worst;
         }
         prop_assert!(
             steps < MAX_STEPS,
