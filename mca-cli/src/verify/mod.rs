@@ -5,6 +5,7 @@
 //! JSON: `{"cases":[{"name","dimension","lattice","quantity","expected","measured",
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
+mod brazilian;
 mod contact;
 mod critical_step;
 pub mod elastic;
@@ -120,6 +121,9 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for c in contact::cases(quick).iter().filter(|c| keep(c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
+    for c in brazilian::cases(quick).iter().filter(|c| keep(c.name)) {
+        crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
+    }
     Ok(())
 }
 
@@ -164,6 +168,12 @@ pub fn cases(
         out.extend(case.run()?);
     }
     for case in contact::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in brazilian::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
