@@ -53,6 +53,8 @@ pub struct BenchRun {
     /// Heap bytes of the solver (all automaton and pair state, incidence, scratch) per
     /// automaton, from the capacities of its arrays.
     pub bytes_per_automaton: f64,
+    /// `bytes_per_automaton` by array (`Solver::heap_parts`), bytes per automaton.
+    pub memory: Vec<(String, f64)>,
     /// Wall time per automaton-step, ns.
     pub ns_per_automaton_step: f64,
     /// CPU time of the process over the timed steps (all threads, user and system), s;
@@ -199,6 +201,11 @@ fn time<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         wall_s: wall,
         automaton_steps_per_s: rate,
         bytes_per_automaton: s.heap_bytes() as f64 / n as f64,
+        memory: s
+            .heap_parts()
+            .into_iter()
+            .map(|(k, b)| (k.to_string(), b as f64 / n as f64))
+            .collect(),
         ns_per_automaton_step: 1e9 / rate,
         cpu_s: cpu0.zip(cpu1).map(|(a, b)| b - a),
         sweeps_per_step: timers.sweeps as f64 / timers.steps.max(1) as f64,
