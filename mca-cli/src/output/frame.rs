@@ -96,7 +96,7 @@ impl Frame {
                 f.links.push([i, j]);
                 f.link_state.push(state);
                 f.link_normal.push(p.sigma[k]);
-                f.link_force.push(p.sigma[k] * p.area[k]);
+                f.link_force.push(p.sigma[k] * p.constants(k).area);
                 f.link_shear.push(p.tau[k].norm());
                 f.link_strain.push((p.dist[k] - p.dist0[k]) / p.dist0[k]);
                 let open = state != pair_state::LINKED && !p.active[k];

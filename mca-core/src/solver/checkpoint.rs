@@ -313,8 +313,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             2,
             ColumnData::U32(p.ij.iter().flatten().copied().collect()),
         );
-        w.f64s("pairs.area", 1, p.area.clone());
-        w.f64s("pairs.q0", 2, p.q0.iter().flatten().copied().collect());
+        // The pair constants are written per pair (the class table is rebuilt on import).
+        w.f64s("pairs.area", 1, p.per_pair(|c| c.area));
+        w.f64s("pairs.q0", 2, p.per_pair(|c| c.q0).concat());
         w.f64s("pairs.lever", 1, p.lever.clone());
         w.f64s("pairs.dist0", 1, p.dist0.clone());
         w.f64s("pairs.dist", 1, p.dist.clone());
@@ -322,20 +323,28 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         w.f64s("pairs.sigma", 1, p.sigma.clone());
         w.vectors("pairs.tau", &p.tau);
         w.vectors("pairs.couple", &p.couple);
-        w.f64s("pairs.compliance", 1, p.compliance.clone());
-        w.f64s("pairs.weight", 1, p.weight.clone());
+        w.f64s("pairs.compliance", 1, p.per_pair(|c| c.compliance));
+        w.f64s("pairs.weight", 1, p.per_pair(|c| c.weight));
         w.f64s(
             "pairs.couple_stiffness",
             2,
-            p.couple_stiffness.iter().flatten().copied().collect(),
+            p.per_pair(|c| c.couple_stiffness).concat(),
         );
         w.put("pairs.state", 1, ColumnData::U8(p.state.clone()));
-        w.f64s("pairs.gap", 1, p.gap.clone());
-        w.put(
-            "pairs.closed_steps",
-            1,
-            ColumnData::U32(p.closed_steps.clone()),
-        );
+        // Scenes without switching keep no state of unlinked pairs: all zeros.
+        let m = p.len();
+        let gap = if p.gap.is_empty() {
+            vec![0.0; m]
+        } else {
+            p.gap.clone()
+        };
+        w.f64s("pairs.gap", 1, gap);
+        let closed = if p.closed_steps.is_empty() {
+            vec![0; m]
+        } else {
+            p.closed_steps.clone()
+        };
+        w.put("pairs.closed_steps", 1, ColumnData::U32(closed));
         w.f64s("pairs.dr", 1, p.dr.clone());
         // `pairs.dl` and `pairs.dphi` are scratch of a step, rebuilt by the next one.
         w.put(
@@ -480,6 +489,21 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 .map(|c| [c[0], c[1]])
                 .collect())
         };
+        let (area, q0) = (pone("pairs.area")?, pair2("pairs.q0")?);
+        let (compliance, weight) = (pone("pairs.compliance")?, pone("pairs.weight")?);
+        let couple_stiffness = pair2("pairs.couple_stiffness")?;
+        let mut classes = super::PairClasses::default();
+        let class: Vec<u32> = (0..m)
+            .map(|k| {
+                classes.intern(super::PairConstants {
+                    area: area[k],
+                    q0: q0[k],
+                    compliance: compliance[k],
+                    weight: weight[k],
+                    couple_stiffness: couple_stiffness[k],
+                })
+            })
+            .collect();
         // Read everything before touching the solver.
         let new_automata = super::Automata {
             owned: self.automata.owned,
@@ -505,8 +529,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         };
         let new_pairs = super::Pairs {
             ij,
-            area: pone("pairs.area")?,
-            q0: pair2("pairs.q0")?,
+            class,
+            classes,
             lever: pone("pairs.lever")?,
             dist0: pone("pairs.dist0")?,
             dist: pone("pairs.dist")?,
@@ -514,9 +538,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             sigma: pone("pairs.sigma")?,
             tau: r.vectors("pairs.tau", m)?,
             couple: r.vectors("pairs.couple", m)?,
-            compliance: pone("pairs.compliance")?,
-            weight: pone("pairs.weight")?,
-            couple_stiffness: pair2("pairs.couple_stiffness")?,
             state: r.u8s("pairs.state", m)?.to_vec(),
             gap: pone("pairs.gap")?,
             closed_steps: r.u32s("pairs.closed_steps", 1, m)?.to_vec(),
@@ -559,6 +580,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
         self.pairs = new_pairs;
         self.pairs.fit_increments(Self::KEEP_INCREMENTS);
+        self.pairs.fit_unlinked(S::ACTIVE);
         self.pairs_changed();
         self.contacts.build_pos = build_pos;
         self.contacts.builds = builds;

@@ -102,7 +102,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             if p.state[k] == pair_state::LINKED || !p.active[k] {
                 continue;
             }
-            let (area, c, dr) = (p.area[k], p.compliance[k], p.dr[k]);
+            let pc = *p.constants(k);
+            let (area, c, dr) = (pc.area, pc.compliance, p.dr[k]);
             let (s_tr, t_tr, m_tr) = (p.sigma[k], p.tau[k], p.couple[k]);
             let dl = p.dl[k];
             work -= 0.5 * m_tr.dot(&p.dphi[k]);
@@ -115,7 +116,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let (i, j) = (i as usize, j as usize);
                 let ci = &self.consts[au.material[i] as usize];
                 let cj = &self.consts[au.material[j] as usize];
-                let w = p.weight[k];
+                let w = pc.weight;
                 let ds = dr / c + w * ci.c * au.dpivot[i] + (1.0 - w) * cj.c * au.dpivot[j];
                 let g = if dr > 0.0 && ds >= s_tr {
                     dr * s_tr / ds

@@ -402,10 +402,11 @@ fn new_contact_has_the_lattice_pair_geometry() {
     let k = m;
     assert!((s.pairs.dist0[k] - DS).abs() < 1e-15);
     assert!((s.pairs.gap[k] - 0.05 * DS).abs() < 1e-15);
-    assert_eq!(s.pairs.area[k], s.pairs.area[0]);
-    assert_eq!(s.pairs.q0[k], s.pairs.q0[0]);
-    assert_eq!(s.pairs.compliance[k], s.pairs.compliance[0]);
-    assert_eq!(s.pairs.couple_stiffness[k], [0.0, 0.0]);
+    let (pk, p0) = (s.pairs.constants(k), s.pairs.constants(0));
+    assert_eq!(pk.area, p0.area);
+    assert_eq!(pk.q0, p0.q0);
+    assert_eq!(pk.compliance, p0.compliance);
+    assert_eq!(pk.couple_stiffness, [0.0, 0.0]);
     assert!(!s.pairs.active[k]);
 }
 

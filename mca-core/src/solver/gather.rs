@@ -48,12 +48,13 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
             continue;
         }
         let side = (e & 1) as usize;
+        let pc = p.constants(k);
         let n = p.normal[k];
         let sigma = p.sigma[k];
         let tau = p.tau[k];
         if STRESS {
             let fs = n * sigma + tau;
-            let wgt = p.area[k] * p.q0[k][side] * inv;
+            let wgt = pc.area * pc.q0[side] * inv;
             s += D::sym_dyad(&n, &fs) * wgt;
             skew -= D::cross(&n, &fs) * (0.5 * wgt);
             if FRAME {
@@ -61,7 +62,7 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
             }
         }
         if FORCES {
-            let area = p.area[k];
+            let area = pc.area;
             let st = tau * area;
             let fk = n * (sigma * area) + st;
             if side == 0 {

@@ -8,7 +8,7 @@ use super::par::{ordered_sum, DisjointSlice, CHUNK};
 use super::state::pair_state;
 use super::update::couple_increment;
 use super::Solver;
-use crate::math::{Dim, VectorSpace};
+use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
@@ -27,24 +27,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let dt = self.config.dt;
         let a = &self.automata;
         let p = &mut self.pairs;
-        let (ij, lever, state, compliance, cs, area) = (
-            &p.ij,
-            &p.lever,
-            &p.state,
-            &p.compliance,
-            &p.couple_stiffness,
-            &p.area,
-        );
+        let (ij, lever, state, class, rows) =
+            (&p.ij, &p.lever, &p.state, &p.class, p.classes.rows());
         let keep = Self::KEEP_INCREMENTS;
-        let (dl_all, dphi_all) = (
+        let (dl_all, dphi_all, gap_all) = (
             DisjointSlice::new(&mut p.dl[..]),
             DisjointSlice::new(&mut p.dphi[..]),
+            DisjointSlice::new(&mut p.gap[..]),
         );
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
             p.tau.par_chunks_mut(CHUNK),
             p.couple.par_chunks_mut(CHUNK),
-            p.gap.par_chunks_mut(CHUNK),
             p.active.par_chunks_mut(CHUNK),
             p.dist.par_chunks_mut(CHUNK),
             p.normal.par_chunks_mut(CHUNK),
@@ -52,100 +46,106 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         )
             .into_par_iter()
             .enumerate()
-            .map(
-                |(c, (tau_c, couple_c, gap_c, active_c, dist_c, normal_c, dr_c))| {
-                    let base = c * CHUNK;
-                    let len = tau_c.len();
-                    // SAFETY: each chunk takes its own pair range.
-                    let (dl_c, dphi_c) = if keep {
-                        unsafe {
-                            (
-                                dl_all.range(base, base + len),
-                                dphi_all.range(base, base + len),
-                            )
-                        }
-                    } else {
-                        (Default::default(), Default::default())
-                    };
-                    let mut work = 0.0;
-                    for l in 0..len {
-                        let k = base + l;
-                        let [i, j] = ij[k];
-                        let (i, j) = (i as usize, j as usize);
-                        let d = a.pos[j] - a.pos[i];
-                        let r = d.norm();
-                        let n = d * (1.0 / r);
-                        let r_old = dist_c[l];
-                        let qi = lever[k];
-                        let qj = r_old - qi;
-                        let n_old = normal_c[l];
-                        // The spins are mid-step values, so they act on the mid-step
-                        // normal: with the end-of-step normal a rigid rotation by
-                        // `theta` about an axis oblique to the pair would slide the
-                        // contact point by `O(theta^2) r` per step (a spurious shear
-                        // stress under rigid motion); with the mid-step normal the
-                        // sliding of a rigid rotation is `r (theta - 2 sin(theta / 2))`.
-                        let mid = n_old + n;
-                        let n_mid = mid * (1.0 / mid.norm());
-                        let spin = a.angvel[i] * qi + a.angvel[j] * qj;
-                        let w = (a.vel[j] - a.vel[i]) - D::ang_cross(&spin, &n_mid);
-                        let dl = (w - n * n.dot(&w)) * dt;
-                        let dphi = (a.angvel[j] - a.angvel[i]) * dt;
-                        let twirl = 0.5 * D::ang_along(&(a.angvel[i] + a.angvel[j]), &n) * dt;
-                        let tau_old = tau_c[l];
-                        let (mut tau, mut couple) = D::twirl_both(
-                            &D::tilt(&tau_old, &n_old, &n),
-                            &D::tilt_ang(&couple_c[l], &n_old, &n),
-                            &n,
-                            twirl,
-                        );
-                        let mag = tau_old.norm();
-                        tau -= n * n.dot(&tau);
-                        let now = tau.norm();
-                        if now > 0.0 {
-                            tau = tau * (mag / now);
-                        }
-                        let mut dr = r - r_old;
-                        if S::ACTIVE && state[k] != pair_state::LINKED {
-                            // Gap memory (formulation 9.1): only the closing part of dr loads.
-                            if gap_c[l] > 0.0 {
-                                let g = gap_c[l] + dr;
-                                if g > 0.0 {
-                                    gap_c[l] = g;
-                                    dr = 0.0;
-                                    active_c[l] = false;
-                                } else {
-                                    gap_c[l] = 0.0;
-                                    dr = g;
-                                    active_c[l] = true;
-                                }
+            .map(|(c, (tau_c, couple_c, active_c, dist_c, normal_c, dr_c))| {
+                let base = c * CHUNK;
+                let len = tau_c.len();
+                // SAFETY: each chunk takes its own pair range.
+                let (dl_c, dphi_c) = if keep {
+                    unsafe {
+                        (
+                            dl_all.range(base, base + len),
+                            dphi_all.range(base, base + len),
+                        )
+                    }
+                } else {
+                    (Default::default(), Default::default())
+                };
+                // SAFETY: as above. The gaps of unlinked pairs exist only with
+                // switching.
+                let gap_c: &mut [Real] = if S::ACTIVE {
+                    unsafe { gap_all.range(base, base + len) }
+                } else {
+                    Default::default()
+                };
+                let mut work = 0.0;
+                for l in 0..len {
+                    let k = base + l;
+                    let [i, j] = ij[k];
+                    let (i, j) = (i as usize, j as usize);
+                    let d = a.pos[j] - a.pos[i];
+                    let r = d.norm();
+                    let n = d * (1.0 / r);
+                    let r_old = dist_c[l];
+                    let qi = lever[k];
+                    let qj = r_old - qi;
+                    let n_old = normal_c[l];
+                    // The spins are mid-step values, so they act on the mid-step
+                    // normal: with the end-of-step normal a rigid rotation by
+                    // `theta` about an axis oblique to the pair would slide the
+                    // contact point by `O(theta^2) r` per step (a spurious shear
+                    // stress under rigid motion); with the mid-step normal the
+                    // sliding of a rigid rotation is `r (theta - 2 sin(theta / 2))`.
+                    let mid = n_old + n;
+                    let n_mid = mid * (1.0 / mid.norm());
+                    let spin = a.angvel[i] * qi + a.angvel[j] * qj;
+                    let w = (a.vel[j] - a.vel[i]) - D::ang_cross(&spin, &n_mid);
+                    let dl = (w - n * n.dot(&w)) * dt;
+                    let dphi = (a.angvel[j] - a.angvel[i]) * dt;
+                    let twirl = 0.5 * D::ang_along(&(a.angvel[i] + a.angvel[j]), &n) * dt;
+                    let tau_old = tau_c[l];
+                    let (mut tau, mut couple) = D::twirl_both(
+                        &D::tilt(&tau_old, &n_old, &n),
+                        &D::tilt_ang(&couple_c[l], &n_old, &n),
+                        &n,
+                        twirl,
+                    );
+                    let mag = tau_old.norm();
+                    tau -= n * n.dot(&tau);
+                    let now = tau.norm();
+                    if now > 0.0 {
+                        tau = tau * (mag / now);
+                    }
+                    let mut dr = r - r_old;
+                    if S::ACTIVE && state[k] != pair_state::LINKED {
+                        // Gap memory (formulation 9.1): only the closing part of dr loads.
+                        if gap_c[l] > 0.0 {
+                            let g = gap_c[l] + dr;
+                            if g > 0.0 {
+                                gap_c[l] = g;
+                                dr = 0.0;
+                                active_c[l] = false;
                             } else {
+                                gap_c[l] = 0.0;
+                                dr = g;
                                 active_c[l] = true;
                             }
-                        }
-                        if active_c[l] {
-                            // Elastic shear and couple increments (3.5, 7.2) and their
-                            // mid-point work.
-                            let t_new = tau + dl * (1.0 / compliance[k]);
-                            let m_new = couple + couple_increment::<D>(&n, &dphi, cs[k]);
-                            work += area[k] * ((tau + t_new).dot(&dl) * 0.5)
-                                + (couple + m_new).dot(&dphi) * 0.5;
-                            tau = t_new;
-                            couple = m_new;
-                        }
-                        tau_c[l] = tau;
-                        couple_c[l] = couple;
-                        dist_c[l] = r;
-                        normal_c[l] = n;
-                        dr_c[l] = dr;
-                        if keep {
-                            dl_c[l] = dl;
-                            dphi_c[l] = dphi;
+                        } else {
+                            active_c[l] = true;
                         }
                     }
-                    work
-                },
-            )
+                    if active_c[l] {
+                        // Elastic shear and couple increments (3.5, 7.2) and their
+                        // mid-point work.
+                        let pc = &rows[class[k] as usize];
+                        let t_new = tau + dl * (1.0 / pc.compliance);
+                        let m_new = couple + couple_increment::<D>(&n, &dphi, pc.couple_stiffness);
+                        work += pc.area * ((tau + t_new).dot(&dl) * 0.5)
+                            + (couple + m_new).dot(&dphi) * 0.5;
+                        tau = t_new;
+                        couple = m_new;
+                    }
+                    tau_c[l] = tau;
+                    couple_c[l] = couple;
+                    dist_c[l] = r;
+                    normal_c[l] = n;
+                    dr_c[l] = dr;
+                    if keep {
+                        dl_c[l] = dl;
+                        dphi_c[l] = dphi;
+                    }
+                }
+                work
+            })
             .collect_into_vec(&mut parts);
         self.energy.pair_work += ordered_sum(&parts);
         self.chunk_sums = parts;

@@ -12,8 +12,9 @@
 //! in parallel over automata, each writing only its own entries.
 //!
 //! Without switching (pairs never start or stop transmitting force) the coefficients
-//! and the diagonal are the same every step: the first step stores them with the
-//! per-entry factor `a_ij` and each further step only gathers the right-hand side.
+//! and the diagonal are the same every step: the first step stores them and each
+//! further step only gathers the right-hand side, with `a_ij` recomputed from the pair
+//! constants (the same operations as the first step, so the same values).
 
 use super::config::MeanStressScheme;
 use super::par::{DisjointSlice, CHUNK};
@@ -37,12 +38,10 @@ pub(super) struct PivotWork {
     coef: Vec<Real>,
     /// Neighbour automaton per incidence entry.
     other: Vec<u32>,
-    /// Per incidence entry `a_ij` (0 for pairs that transmit no force), kept between
-    /// steps when the coefficients are (empty otherwise).
-    scale: Vec<Real>,
-    /// Sum of the off-diagonal coefficients of each automaton, kept with `scale`.
+    /// Sum of the off-diagonal coefficients of each automaton, kept between steps when
+    /// the coefficients are (empty otherwise).
     off: Vec<Real>,
-    /// Whether `coef`, `other`, `diag`, `scale` and `off` hold this solver's pairs.
+    /// Whether `coef`, `other`, `diag` and `off` hold this solver's pairs.
     pub(super) fresh: bool,
 }
 
@@ -55,7 +54,6 @@ impl PivotWork {
             next: vec![0.0; n],
             coef: Vec::new(),
             other: Vec::new(),
-            scale: Vec::new(),
             off: Vec::new(),
             fresh: false,
         }
@@ -67,7 +65,6 @@ impl PivotWork {
             + self.diag.capacity()
             + self.next.capacity()
             + self.coef.capacity()
-            + self.scale.capacity()
             + self.off.capacity())
             * size_of::<Real>()
             + self.other.capacity() * size_of::<u32>()
@@ -98,9 +95,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             w.next.resize(n, 0.0);
             w.coef.resize(ne, 0.0);
             w.other.resize(ne, 0);
-            let (ns, ne_s) = if keep { (n, ne) } else { (0, 0) };
-            w.scale.resize(ne_s, 0.0);
-            w.off.resize(ns, 0.0);
+            w.off.resize(if keep { n } else { 0 }, 0.0);
             w.fresh = keep;
             let au = &self.automata;
             let p = &self.pairs;
@@ -109,10 +104,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let dpd = self.config.mode.pivot_dim();
             let offsets = &inc.offsets;
             // Each chunk of automata writes the entries of its own automata.
-            let (coef_all, other_all, scale_all, off_all) = (
+            let (coef_all, other_all, off_all) = (
                 DisjointSlice::new(&mut w.coef[..]),
                 DisjointSlice::new(&mut w.other[..]),
-                DisjointSlice::new(&mut w.scale[..]),
                 DisjointSlice::new(&mut w.off[..]),
             );
             w.rhs
@@ -129,15 +123,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     // automaton ranges.
                     let (coef, other) =
                         unsafe { (coef_all.range(e0, e1), other_all.range(e0, e1)) };
-                    let (scale, off_kept) = if keep {
-                        unsafe {
-                            (
-                                scale_all.range(e0, e1),
-                                off_all.range(base, base + rhs.len()),
-                            )
-                        }
+                    let off_kept = if keep {
+                        unsafe { off_all.range(base, base + rhs.len()) }
                     } else {
-                        (Default::default(), Default::default())
+                        Default::default()
                     };
                     for l in 0..rhs.len() {
                         let a = base + l;
@@ -155,22 +144,17 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             other[e - e0] = o;
                             if !p.active[k] {
                                 coef[e - e0] = 0.0;
-                                if keep {
-                                    scale[e - e0] = 0.0;
-                                }
                                 continue;
                             }
-                            let s = p.area[k] * p.q0[k][side];
+                            let pc = p.constants(k);
+                            let s = pc.area * pc.q0[side];
                             let (w_self, w_other) = if side == 0 {
-                                (p.weight[k], 1.0 - p.weight[k])
+                                (pc.weight, 1.0 - pc.weight)
                             } else {
-                                (1.0 - p.weight[k], p.weight[k])
+                                (1.0 - pc.weight, pc.weight)
                             };
-                            let dr_c = p.dr[k] / p.compliance[k];
+                            let dr_c = p.dr[k] / pc.compliance;
                             let si = s * inv;
-                            if keep {
-                                scale[e - e0] = si;
-                            }
                             b += si * dr_c;
                             dsum += si * w_self;
                             theta += s * dr_c / ca.two_g;
@@ -215,13 +199,16 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
     }
 
-    /// The right-hand side `b_i` and the local predictor of every automaton from the
-    /// stored factors `a_ij` (the coefficients are those of the last full pass).
+    /// The right-hand side `b_i` and the local predictor of every automaton (the
+    /// coefficients are those of the last full pass, whose factors `a_ij` this
+    /// recomputes with the same operations).
     fn pivot_rhs(&mut self) {
         let w = &mut self.pivot_work;
         let p = &self.pairs;
         let inc = &self.incidence;
-        let (scale, diag, off) = (&w.scale, &w.diag, &w.off);
+        let volume = &self.automata.volume;
+        let dpd = self.config.mode.pivot_dim();
+        let (diag, off) = (&w.diag, &w.off);
         w.rhs
             .par_chunks_mut(CHUNK)
             .zip(w.next.par_chunks_mut(CHUNK))
@@ -231,13 +218,19 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 for l in 0..rhs.len() {
                     let a = base + l;
                     let (lo, hi) = (inc.offsets[a] as usize, inc.offsets[a + 1] as usize);
+                    let inv = 1.0 / (dpd * volume[a]);
                     let mut b = 0.0;
-                    for (&si, &ent) in scale[lo..hi].iter().zip(&inc.entries[lo..hi]) {
+                    for &ent in &inc.entries[lo..hi] {
+                        let k = (ent >> 1) as usize;
+                        if !p.active[k] {
+                            continue;
+                        }
+                        let pc = p.constants(k);
+                        let si = pc.area * pc.q0[(ent & 1) as usize] * inv;
                         if si == 0.0 {
                             continue;
                         }
-                        let k = (ent >> 1) as usize;
-                        b += si * (p.dr[k] / p.compliance[k]);
+                        b += si * (p.dr[k] / pc.compliance);
                     }
                     rhs[l] = b;
                     next[l] = b / (1.0 - diag[a] - off[a]);

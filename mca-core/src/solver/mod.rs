@@ -20,6 +20,7 @@ mod integrate;
 mod kinematics;
 mod mean_stress;
 mod memory;
+mod pair_class;
 mod par;
 mod plastic;
 mod plastic_split;
@@ -36,6 +37,7 @@ pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
 pub use config::{Damping, MeanStressScheme, PlasticIteration, SolverConfig};
 pub use contact::Friction;
 pub use contact_search::NewContacts;
+pub use pair_class::{PairClasses, PairConstants};
 pub use rigid::{RigidBodies, RigidBody, RigidShape};
 pub use stability::{
     critical_time_step, estimate_from, estimate_from_extra, estimate_stable_step,
@@ -185,25 +187,27 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mass = packing.masses(&density);
         let inertia = packing.inertias(&mass);
         let automata = Automata::from_packing(packing, mass, inertia);
-        let mut pairs = Pairs::from_packing(packing);
-        pairs.fit_increments(Self::KEEP_INCREMENTS);
-        let incidence = Incidence::new(automata.len(), &pairs.ij);
-        for k in 0..pairs.len() {
-            let [i, j] = pairs.ij[k];
-            let ci = &consts[automata.material[i as usize] as usize];
-            let cj = &consts[automata.material[j as usize] as usize];
-            let [qi, qj] = pairs.q0[k];
+        let mut pairs = Pairs::from_packing(packing, |g| {
+            let ci = &consts[automata.material[g.i as usize] as usize];
+            let cj = &consts[automata.material[g.j as usize] as usize];
+            let [qi, qj] = g.q0;
             let si = qi / ci.two_g;
             let sj = qj / cj.two_g;
             let c = si + sj;
-            pairs.compliance[k] = c;
-            pairs.weight[k] = si / c;
-            let g = &packing.pairs[k];
-            pairs.couple_stiffness[k] = [
-                config.couple_factors[0] * g.face_inertia / c,
-                config.couple_factors[1] * g.face_polar / c,
-            ];
-        }
+            PairConstants {
+                area: g.area,
+                q0: g.q0,
+                compliance: c,
+                weight: si / c,
+                couple_stiffness: [
+                    config.couple_factors[0] * g.face_inertia / c,
+                    config.couple_factors[1] * g.face_polar / c,
+                ],
+            }
+        });
+        pairs.fit_increments(Self::KEEP_INCREMENTS);
+        pairs.fit_unlinked(S::ACTIVE);
+        let incidence = Incidence::new(automata.len(), &pairs.ij);
         let n = automata.len();
         let plastic_work = plastic::PlasticWork::new(R::HAS_CORRECTION, n, pairs.len());
         Ok(Solver {
@@ -416,11 +420,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (trans, rot) = self.rigid_stiffness();
         estimate_from_extra::<D>(
             &p.ij,
-            &p.area,
-            &p.q0,
+            &p.per_pair(|c| c.area),
+            &p.per_pair(|c| c.q0),
             &normal,
-            &p.compliance,
-            &p.couple_stiffness,
+            &p.per_pair(|c| c.compliance),
+            &p.per_pair(|c| c.couple_stiffness),
             &a.mass[..a.owned],
             &a.inertia[..a.owned],
             ExtraStiffness {

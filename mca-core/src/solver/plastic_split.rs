@@ -27,16 +27,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let w = &mut self.plastic_work;
         let pivot3 = &w.pivot3;
         let p = &mut self.pairs;
-        let (ij, active, q0, compliance, weight) =
-            (&p.ij, &p.active, &p.q0, &p.compliance, &p.weight);
-        let (dr_all, dl_all, dphi_all, normal, cs, area) = (
-            &p.dr,
-            &p.dl,
-            &p.dphi,
-            &p.normal,
-            &p.couple_stiffness,
-            &p.area,
-        );
+        let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
+        let (dr_all, dl_all, dphi_all, normal) = (&p.dr, &p.dl, &p.dphi, &p.normal);
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
             p.sigma.par_chunks_mut(CHUNK),
@@ -67,18 +59,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         }
                         let ci = &consts[au.material[i] as usize];
                         let cj = &consts[au.material[j] as usize];
-                        let [qi, qj] = q0[k];
+                        let pc = &rows[class[k] as usize];
+                        let [qi, qj] = pc.q0;
                         let dpi = ci.c * au.dpivot[i];
                         let dpj = cj.c * au.dpivot[j];
                         let dr = dr_all[k];
                         let dl = dl_all[k];
                         let dphi = dphi_all[k];
-                        let dm_el = couple_increment::<D>(&normal[k], &dphi, cs[k]);
+                        let dm_el = couple_increment::<D>(&normal[k], &dphi, pc.couple_stiffness);
                         if saved[l] != now {
                             // First re-split of the step: the values are still the elastic
                             // update's; undo it to recover the start-of-step values.
-                            let c = compliance[k];
-                            let w = weight[k];
+                            let (c, w) = (pc.compliance, pc.weight);
                             let ds_el = normal_increment(dr, c, w, dpi, dpj);
                             start[l] = [sigma[l] - ds_el, lever[l] - qi * (ds_el - dpi) / ci.two_g];
                             tau0[l] = tau[l] - dl * (1.0 / c);
@@ -92,10 +84,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let (bi, bj) = (ci.two_g * mi, cj.two_g * mj);
                         let soft = qi / bi + qj / bj;
                         let s_new = (dr + ai * qi / bi + aj * qj / bj) / soft;
-                        let t_new = (dl + tau0[l] * compliance[k]) * (1.0 / soft);
+                        let t_new = (dl + tau0[l] * pc.compliance) * (1.0 / soft);
                         let m_new = couple0[l] + dm_el * (0.5 * (mi + mj));
                         lever[l] = lever_old + qi * (s_new - ai) / bi;
-                        work += area[k]
+                        work += pc.area
                             * (0.5 * (s_new - sigma[l]) * dr + (t_new - tau[l]).dot(&dl) * 0.5)
                             + (m_new - couple[l]).dot(&dphi) * 0.5;
                         sigma[l] = s_new;

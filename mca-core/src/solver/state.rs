@@ -1,7 +1,8 @@
 //! Per-automaton and per-pair state in struct-of-arrays form.
 
+use super::pair_class::{PairClasses, PairConstants};
 use crate::math::{Dim, Real, VectorSpace};
-use crate::packing::Packing;
+use crate::packing::{Packing, PairGeometry};
 
 /// Per-automaton state. Indices `0..owned` are the automata this solver integrates;
 /// any further entries are ghost copies of a neighbouring subdomain's boundary automata
@@ -65,10 +66,11 @@ pub mod pair_state {
 pub struct Pairs<D: Dim> {
     /// Automaton indices `[i, j]`.
     pub ij: Vec<[u32; 2]>,
-    /// Face area `S`, m^2.
-    pub area: Vec<Real>,
-    /// Reference lever arms `[q0_ij, q0_ji]`, m.
-    pub q0: Vec<[Real; 2]>,
+    /// Class of the pair's constants (face area, lever arms, compliance, series weight,
+    /// couple stiffness): a row of `classes`.
+    pub class: Vec<u32>,
+    /// The distinct pair constants ([`Pairs::constants`]).
+    pub classes: PairClasses,
     /// Current lever arm `q_ij` of `i`, m (`q_ji = r - q_ij`).
     pub lever: Vec<Real>,
     /// Reference distance `r0`, m.
@@ -83,17 +85,12 @@ pub struct Pairs<D: Dim> {
     pub tau: Vec<D::Vector>,
     /// Couple on `i`, N m.
     pub couple: Vec<D::AngVector>,
-    /// Pair compliance `C = q0_i / 2G_i + q0_j / 2G_j`, m/Pa.
-    pub compliance: Vec<Real>,
-    /// Series weight of side `i`, `w_i = q0_i / (2 G_i C)` (`w_j = 1 - w_i`).
-    pub weight: Vec<Real>,
-    /// Bending and torsion stiffness `[k_b, k_t]`, N m/rad.
-    pub couple_stiffness: Vec<[Real; 2]>,
     /// Pair state ([`pair_state`]).
     pub state: Vec<u8>,
-    /// Gap of unlinked pairs, m (`> 0` open).
+    /// Gap of unlinked pairs, m (`> 0` open); empty in scenes without switching, which
+    /// have no unlinked pairs.
     pub gap: Vec<Real>,
-    /// Consecutive closed steps of unlinked pairs.
+    /// Consecutive closed steps of unlinked pairs (empty as `gap`).
     pub closed_steps: Vec<u32>,
     /// Distance increment of this step (the part that enters the normal law), m.
     pub dr: Vec<Real>,
@@ -187,13 +184,17 @@ impl<D: Dim, St: Copy + Default> Automata<D, St> {
 }
 
 impl<D: Dim> Pairs<D> {
-    /// Linked pairs of a packing, with zero initial forces.
-    pub fn from_packing(packing: &Packing<D>) -> Self {
+    /// Linked pairs of a packing, with zero initial forces; `constants` gives the
+    /// constants of each pair from its geometry.
+    pub fn from_packing(
+        packing: &Packing<D>,
+        constants: impl Fn(&PairGeometry) -> PairConstants,
+    ) -> Self {
         let m = packing.pairs.len();
         let mut p = Pairs {
             ij: Vec::with_capacity(m),
-            area: Vec::with_capacity(m),
-            q0: Vec::with_capacity(m),
+            class: Vec::with_capacity(m),
+            classes: PairClasses::default(),
             lever: Vec::with_capacity(m),
             dist0: Vec::with_capacity(m),
             dist: Vec::with_capacity(m),
@@ -201,9 +202,6 @@ impl<D: Dim> Pairs<D> {
             sigma: vec![0.0; m],
             tau: vec![D::Vector::zero(); m],
             couple: vec![D::AngVector::zero(); m],
-            compliance: vec![0.0; m],
-            weight: vec![0.5; m],
-            couple_stiffness: vec![[0.0; 2]; m],
             state: vec![pair_state::LINKED; m],
             gap: vec![0.0; m],
             closed_steps: vec![0; m],
@@ -216,8 +214,8 @@ impl<D: Dim> Pairs<D> {
             let d = packing.positions[g.j as usize] - packing.positions[g.i as usize];
             let r = d.norm();
             p.ij.push([g.i, g.j]);
-            p.area.push(g.area);
-            p.q0.push(g.q0);
+            let class = p.classes.intern(constants(g));
+            p.class.push(class);
             p.lever.push(g.q0[0] * r / (g.q0[0] + g.q0[1]));
             p.dist0.push(r);
             p.dist.push(r);
@@ -245,8 +243,14 @@ impl<D: Dim> Pairs<D> {
         let r0 = q0[0] + q0[1];
         let gap = (r - r0).max(0.0);
         self.ij.push(ij);
-        self.area.push(area);
-        self.q0.push(q0);
+        let class = self.classes.intern(PairConstants {
+            area,
+            q0,
+            compliance: c,
+            weight: w,
+            couple_stiffness: [0.0; 2],
+        });
+        self.class.push(class);
         self.lever.push(q0[0] * r / r0);
         self.dist0.push(r0);
         self.dist.push(r);
@@ -254,9 +258,6 @@ impl<D: Dim> Pairs<D> {
         self.sigma.push(0.0);
         self.tau.push(D::Vector::zero());
         self.couple.push(D::AngVector::zero());
-        self.compliance.push(c);
-        self.weight.push(w);
-        self.couple_stiffness.push([0.0; 2]);
         self.state.push(pair_state::UNLINKED);
         self.gap.push(gap);
         self.closed_steps.push(0);
@@ -276,8 +277,7 @@ impl<D: Dim> Pairs<D> {
             });
         }
         compact(&mut self.ij, keep);
-        compact(&mut self.area, keep);
-        compact(&mut self.q0, keep);
+        compact(&mut self.class, keep);
         compact(&mut self.lever, keep);
         compact(&mut self.dist0, keep);
         compact(&mut self.dist, keep);
@@ -285,9 +285,6 @@ impl<D: Dim> Pairs<D> {
         compact(&mut self.sigma, keep);
         compact(&mut self.tau, keep);
         compact(&mut self.couple, keep);
-        compact(&mut self.compliance, keep);
-        compact(&mut self.weight, keep);
-        compact(&mut self.couple_stiffness, keep);
         compact(&mut self.state, keep);
         compact(&mut self.gap, keep);
         compact(&mut self.closed_steps, keep);
@@ -306,6 +303,30 @@ impl<D: Dim> Pairs<D> {
         } else {
             self.dl = Vec::new();
             self.dphi = Vec::new();
+        }
+    }
+
+    /// The constants of pair `k`.
+    #[inline]
+    pub fn constants(&self, k: usize) -> &PairConstants {
+        &self.classes.rows()[self.class[k] as usize]
+    }
+
+    /// One constant of every pair, in pair order (e.g. `|c| c.area`).
+    pub fn per_pair<T>(&self, f: impl Fn(&PairConstants) -> T) -> Vec<T> {
+        let rows = self.classes.rows();
+        self.class.iter().map(|&c| f(&rows[c as usize])).collect()
+    }
+
+    /// Sizes the state of unlinked pairs `gap` and `closed_steps`: one entry per pair
+    /// when `keep` (a scene with switching), none otherwise. Entries added are 0.
+    pub(super) fn fit_unlinked(&mut self, keep: bool) {
+        if keep {
+            self.gap.resize(self.len(), 0.0);
+            self.closed_steps.resize(self.len(), 0);
+        } else {
+            self.gap = Vec::new();
+            self.closed_steps = Vec::new();
         }
     }
 

@@ -117,12 +117,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 }
                 continue;
             }
-            let (area, c) = (p.area[k], p.compliance[k]);
+            let pc = *p.constants(k);
+            let (area, c) = (pc.area, pc.compliance);
             let n = p.normal[k];
             let m = p.couple[k];
             let twist = D::ang_from_axis(&n, D::ang_along(&m, &n));
             let bend = m - twist;
-            let [kb, kt] = p.couple_stiffness[k];
+            let [kb, kt] = pc.couple_stiffness;
             if kb > 0.0 {
                 released += 0.5 * bend.norm_squared() / kb;
             }

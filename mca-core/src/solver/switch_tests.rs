@@ -139,8 +139,8 @@ fn coulomb_friction_static_then_kinetic() {
         [Profile::Constant(v), Profile::Constant(0.0)],
     ))
     .unwrap();
-    let c = s.pairs.compliance[0];
-    let area = s.pairs.area[0];
+    let c = s.pairs.constants(0).compliance;
+    let area = s.pairs.constants(0).area;
     let x1 = mu_s * sigma0 * c;
     let steps = (10.0 * x1 / (v * dt)) as usize;
     let mut peak: Real = 0.0;

@@ -115,7 +115,7 @@ fn check_interior<D: Dim>(s: &Solver<D, Elastic>, expect: &Sym3Expect, full: usi
                 worst = worst.max((t.get(r, c) - expect[r][c]).abs() / scale);
             }
         }
-        let f = s.automata.force[a].norm() / (scale * s.pairs.area[0]);
+        let f = s.automata.force[a].norm() / (scale * s.pairs.constants(0).area);
         worst = worst.max(f);
     }
     worst

@@ -19,15 +19,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let p = &mut self.pairs;
         let consts = &self.consts;
         let (material, dpivot) = (&au.material, &au.dpivot);
-        let (ij, active, weight, compliance, q0, dr_all, area) = (
-            &p.ij,
-            &p.active,
-            &p.weight,
-            &p.compliance,
-            &p.q0,
-            &p.dr,
-            &p.area,
-        );
+        let (ij, active, class, rows, dr_all) =
+            (&p.ij, &p.active, &p.class, p.classes.rows(), &p.dr);
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (p.sigma.par_chunks_mut(CHUNK), p.lever.par_chunks_mut(CHUNK))
             .into_par_iter()
@@ -44,14 +37,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let (i, j) = (i as usize, j as usize);
                     let ci = &consts[material[i] as usize];
                     let cj = &consts[material[j] as usize];
+                    let pc = &rows[class[k] as usize];
                     let dr = dr_all[k];
                     let pi = ci.c * dpivot[i];
-                    let ds = normal_increment(dr, compliance[k], weight[k], pi, cj.c * dpivot[j]);
+                    let ds = normal_increment(dr, pc.compliance, pc.weight, pi, cj.c * dpivot[j]);
                     let s_old = sigma[l];
                     let s_new = s_old + ds;
                     sigma[l] = s_new;
-                    lever[l] += q0[k][0] * (ds - pi) / ci.two_g;
-                    work += area[k] * (0.5 * (s_old + s_new) * dr);
+                    lever[l] += pc.q0[0] * (ds - pi) / ci.two_g;
+                    work += pc.area * (0.5 * (s_old + s_new) * dr);
                 }
                 work
             })

@@ -97,7 +97,11 @@ fn deviation<D: Setup, R: ResponseFunction<D>, Sw: SwitchingCriterion<D>>(
         .iter()
         .flatten()
         .fold(0.0, |m: Real, v| m.max(v.abs()));
-    let area = s.pairs.area.iter().cloned().fold(0.0, Real::max);
+    let area = s
+        .pairs
+        .per_pair(|c| c.area)
+        .into_iter()
+        .fold(0.0, Real::max);
     let (mut es, mut ef): (Real, Real) = (0.0, 0.0);
     for i in (0..s.automata.owned).filter(|&i| flag[i]) {
         let t = s.automata.stress[i].to_sym3();

@@ -77,7 +77,7 @@ fn check_symmetry<D: Setup>(case: &Case, mode: StressMode, couples: bool) -> Tes
         for k in 0..p.len() {
             let [i, j] = p.ij[k];
             let (i, j) = (i as usize, j as usize);
-            let st = p.tau[k] * p.area[k];
+            let st = p.tau[k] * p.constants(k).area;
             let (qi, qj) = (p.lever[k], p.dist[k] - p.lever[k]);
             torque[i] += D::cross(&(p.normal[k] * qi), &st) + p.couple[k];
             torque[j] += D::cross(&(p.normal[k] * qj), &st) - p.couple[k];
@@ -85,8 +85,8 @@ fn check_symmetry<D: Setup>(case: &Case, mode: StressMode, couples: bool) -> Tes
             couple[j] -= p.couple[k];
             scale[i] += qi * st.norm() + p.couple[k].norm();
             scale[j] += qj * st.norm() + p.couple[k].norm();
-            slack[i] += (qi - p.q0[k][0]).abs() * st.norm();
-            slack[j] += (qj - p.q0[k][1]).abs() * st.norm();
+            slack[i] += (qi - p.constants(k).q0[0]).abs() * st.norm();
+            slack[j] += (qj - p.constants(k).q0[1]).abs() * st.norm();
         }
         let top = scale.iter().cloned().fold(0.0, Real::max);
         let worst = (0..n).map(|i| torque[i].norm() / top).fold(0.0, Real::max);

@@ -45,11 +45,11 @@ fn check_third_law<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
         let (mut f_scale, mut m_scale) = (0.0, 0.0);
         for k in 0..p.len() {
             let [i, j] = p.ij[k];
-            let f = (p.normal[k] * p.sigma[k] + p.tau[k]) * p.area[k];
+            let f = (p.normal[k] * p.sigma[k] + p.tau[k]) * p.constants(k).area;
             let fm = f.norm();
             f_scale += 2.0 * fm;
             m_scale += fm * (a.pos[i as usize].norm() + a.pos[j as usize].norm())
-                + p.dist[k] * p.tau[k].norm() * p.area[k]
+                + p.dist[k] * p.tau[k].norm() * p.constants(k).area
                 + 2.0 * p.couple[k].norm();
         }
         prop_assert!(

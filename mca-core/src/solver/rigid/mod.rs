@@ -263,7 +263,7 @@ impl<
             let a = &self.automata;
             self.rigid.constants = contact_constants::<D>(
                 &self.pairs.ij,
-                &self.pairs.q0,
+                &self.pairs.per_pair(|c| c.q0),
                 &a.volume,
                 &a.material,
                 &elastic,
