@@ -8,6 +8,7 @@ use crate::math::{Dim, Real, SymTensor, VectorSpace};
 use crate::packing::Packing;
 use crate::response::ResponseFunction;
 use crate::solver::SolverConfig;
+use rayon::prelude::*;
 
 /// Constants of one pair of the linearised law (formulation 2, 3.4, 7.2), with the
 /// reference geometry.
@@ -376,50 +377,56 @@ impl<D: Dim> LinearModel<D> {
     /// of a linear solution: `sigma = dr / C + w_i c_i p_i + w_j c_j p_j`,
     /// `tau = dl / C`, couple `k_b phi_b + k_t phi_t`.
     pub fn pair_forces(&self, x: &[Real], pivot: &[Real]) -> PairForces<D> {
-        let m = self.pairs.len();
-        let mut out = PairForces {
-            sigma: Vec::with_capacity(m),
-            tau: Vec::with_capacity(m),
-            couple: Vec::with_capacity(m),
-        };
-        for k in 0..m {
+        let each = |k: usize| {
             let p = &self.pairs[k];
             let (dr, dl, dphi) = self.pair_kinematics(k, x);
             let [i, j] = [p.ij[0] as usize, p.ij[1] as usize];
             let s = dr / p.compliance
                 + p.weight[0] * self.constants(i).c * pivot[i]
                 + p.weight[1] * self.constants(j).c * pivot[j];
-            out.sigma.push(s);
-            out.tau.push(dl * (1.0 / p.compliance));
             let n = p.normal;
             let twist = D::ang_from_axis(&n, D::ang_along(&dphi, &n));
             let [kb, kt] = p.couple_stiffness;
-            out.couple.push((dphi - twist) * kb + twist * kt);
-        }
-        out
+            (
+                s,
+                dl * (1.0 / p.compliance),
+                (dphi - twist) * kb + twist * kt,
+            )
+        };
+        let (sigma, (tau, couple)): (Vec<Real>, (Vec<D::Vector>, Vec<D::AngVector>)) =
+            (0..self.pairs.len())
+                .into_par_iter()
+                .map(|k| {
+                    let (s, t, c) = each(k);
+                    (s, (t, c))
+                })
+                .unzip();
+        PairForces { sigma, tau, couple }
     }
 
     /// Internal forces and torques (the generalised force vector, motion layout) of
-    /// pair forces, with the reference lever arms (formulation 7.1).
+    /// pair forces, with the reference lever arms (formulation 7.1). Each automaton
+    /// sums its pairs in pair order (automata in parallel).
     pub fn internal_forces(&self, f: &PairForces<D>) -> Vec<Real> {
         let nd = self.dofs_per_automaton();
         let mut out = vec![0.0; self.n_motion()];
-        for (k, p) in self.pairs.iter().enumerate() {
-            let n = p.normal;
-            let st = f.tau[k] * p.area;
-            let fk = n * (f.sigma[k] * p.area) + st;
-            for side in 0..2 {
-                let a = p.ij[side] as usize;
+        out.par_chunks_mut(nd).enumerate().for_each(|(a, out)| {
+            for &e in self.incidence.of(a) {
+                let (k, side) = ((e >> 1) as usize, (e & 1) as usize);
+                let p = &self.pairs[k];
+                let n = p.normal;
+                let st = f.tau[k] * p.area;
+                let fk = n * (f.sigma[k] * p.area) + st;
                 let sign = if side == 0 { 1.0 } else { -1.0 };
                 let t = D::cross(&(n * p.lever[side]), &st) + f.couple[k] * sign;
                 for c in 0..D::N {
-                    out[a * nd + c] += sign * fk.get(c);
+                    out[c] += sign * fk.get(c);
                 }
                 for c in 0..nd - D::N {
-                    out[a * nd + D::N + c] += t.get(c);
+                    out[D::N + c] += t.get(c);
                 }
             }
-        }
+        });
         out
     }
 
@@ -428,36 +435,33 @@ impl<D: Dim> LinearModel<D> {
     /// from the stress (`tr / 3`, or the in-plane trace / 2 in plane stress), as the
     /// explicit solver's gather does.
     pub fn stresses(&self, f: &PairForces<D>, pivot: &[Real]) -> AutomatonStresses<D> {
-        let n = self.len();
-        let mut out = AutomatonStresses {
-            stress: vec![D::Sym::default(); n],
-            skew: vec![D::AngVector::zero(); n],
-            pivot: vec![0.0; n],
-        };
-        for (k, p) in self.pairs.iter().enumerate() {
-            let nrm = p.normal;
-            let fv = nrm * f.sigma[k] + f.tau[k];
-            let dy = D::sym_dyad(&nrm, &fv);
-            let cr = D::cross(&nrm, &fv);
-            for side in 0..2 {
-                let a = p.ij[side] as usize;
+        let each = |a: usize| {
+            let mut stress = D::Sym::default();
+            let mut skew = D::AngVector::zero();
+            for &e in self.incidence.of(a) {
+                let (k, side) = ((e >> 1) as usize, (e & 1) as usize);
+                let p = &self.pairs[k];
+                let nrm = p.normal;
+                let fv = nrm * f.sigma[k] + f.tau[k];
                 let wgt = p.area * p.q0[side] / self.volume[a];
-                out.stress[a] += dy * wgt;
-                out.skew[a] -= cr * (0.5 * wgt);
+                stress += D::sym_dyad(&nrm, &fv) * wgt;
+                skew -= D::cross(&nrm, &fv) * (0.5 * wgt);
             }
-        }
-        for a in 0..n {
             if self.mode.has_virtual_zz() {
-                let s: &mut D::Sym = &mut out.stress[a];
-                s.set_zz(self.constants(a).c * pivot[a]);
+                stress.set_zz(self.constants(a).c * pivot[a]);
             }
-            let s: &D::Sym = &out.stress[a];
-            out.pivot[a] = match self.mode {
-                StressMode::PlaneStress => 0.5 * s.kinematic_trace(),
-                _ => s.trace() / 3.0,
+            let pv = match self.mode {
+                StressMode::PlaneStress => 0.5 * stress.kinematic_trace(),
+                _ => stress.trace() / 3.0,
             };
+            (stress, (skew, pv))
+        };
+        let (stress, (skew, pivot)) = (0..self.len()).into_par_iter().map(each).unzip();
+        AutomatonStresses {
+            stress,
+            skew,
+            pivot,
         }
-        out
     }
 
     /// Pivots of automata without a pivot unknown (`c = 0`) from the pair normal forces
