@@ -30,33 +30,20 @@ impl BlockJacobi {
             off.push(total);
             total += (w[1] - w[0]).pow(2);
         }
-        let mut inv = vec![0.0; total];
-        for b in 0..node_ptr.len() - 1 {
-            let (s, e) = (node_ptr[b], node_ptr[b + 1]);
-            let m = e - s;
-            let mut blk = DMatrix::<Real>::zeros(m, m);
-            for r in s..e {
-                for k in a.ptr[r]..a.ptr[r + 1] {
-                    let c = a.idx[k] as usize;
-                    if c >= s && c < e {
-                        blk[(r - s, c - s)] = a.val[k];
-                    }
+        let nodes = node_ptr.len() - 1;
+        let blocks: Vec<Result<Vec<Real>>> = (0..nodes.div_ceil(NODE_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut out = Vec::new();
+                for b in c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(nodes) {
+                    out.extend(inverse_block(a, node_ptr[b], node_ptr[b + 1])?);
                 }
-            }
-            let sym = (&blk + blk.transpose()) * 0.5;
-            let chol = sym.cholesky().ok_or_else(|| Error::Invalid {
-                what: "block Jacobi preconditioner".into(),
-                why: format!(
-                    "the diagonal block of unknowns {s}..{e} is not positive definite \
-                     (an automaton without pairs?)"
-                ),
-            })?;
-            let bi = chol.inverse();
-            for r in 0..m {
-                for c in 0..m {
-                    inv[off[b] + r * m + c] = bi[(r, c)];
-                }
-            }
+                Ok(out)
+            })
+            .collect();
+        let mut inv = Vec::with_capacity(total);
+        for b in blocks {
+            inv.extend(b?);
         }
         Ok(BlockJacobi {
             node_ptr: node_ptr.to_vec(),
@@ -96,4 +83,34 @@ impl BlockJacobi {
             }
         });
     }
+}
+
+/// The inverse (row-major) of the diagonal block of unknowns `s..e` of `a`.
+fn inverse_block(a: &Csr, s: usize, e: usize) -> Result<Vec<Real>> {
+    let m = e - s;
+    let mut blk = DMatrix::<Real>::zeros(m, m);
+    for r in s..e {
+        for k in a.ptr[r]..a.ptr[r + 1] {
+            let c = a.idx[k] as usize;
+            if c >= s && c < e {
+                blk[(r - s, c - s)] = a.val[k];
+            }
+        }
+    }
+    let sym = (&blk + blk.transpose()) * 0.5;
+    let chol = sym.cholesky().ok_or_else(|| Error::Invalid {
+        what: "block Jacobi preconditioner".into(),
+        why: format!(
+            "the diagonal block of unknowns {s}..{e} is not positive definite \
+             (an automaton without pairs?)"
+        ),
+    })?;
+    let bi = chol.inverse();
+    let mut out = Vec::with_capacity(m * m);
+    for r in 0..m {
+        for c in 0..m {
+            out.push(bi[(r, c)]);
+        }
+    }
+    Ok(out)
 }
