@@ -289,8 +289,3 @@ impl Csr {
         }
     }
 }
-
-/// `x . y` (sequential: the same sum for any number of threads).
-pub fn dot(x: &[Real], y: &[Real]) -> Real {
-    x.iter().zip(y).map(|(a, b)| a * b).sum()
-}

@@ -18,11 +18,12 @@
 //! ([`super::precond_amg`]) on `A_mm`, the stiffness without the pivot coupling
 //! (sparse, spectrally close to `S`).
 
-use super::csr::{dot, Csr};
-use super::pcg::{pcg, CgOutcome};
+use super::csr::Csr;
+use super::pcg::{pcg, pcg_from_residual, CgOutcome};
 use super::precond_amg::Amg;
 use super::precond_jacobi::BlockJacobi;
 use super::sparse::SparseMatrix;
+use super::vector::{dot, update};
 use crate::error::{Error, Result};
 use crate::math::Real;
 use std::sync::Arc;
@@ -274,19 +275,16 @@ impl IterativeSolver {
         if v.is_empty() {
             return Ok(0);
         }
-        let sv: Vec<Real> = v.iter().map(|x| x * self.pp_sign).collect();
-        y.iter_mut().for_each(|x| *x = 0.0);
         let s = self.pp_sign;
+        let mut sv = vec![0.0; v.len()];
+        update(&mut sv, |i, x| *x = v[i] * s);
+        update(y, |_, x| *x = 0.0);
         let out: CgOutcome = pcg(
             |x, q| {
                 self.a_pp.mul(x, q);
-                q.iter_mut().for_each(|q| *q *= s);
+                update(q, |_, q| *q *= s);
             },
-            |r, z| {
-                z.iter_mut()
-                    .zip(r.iter().zip(&self.pp_dinv))
-                    .for_each(|(z, (r, d))| *z = r * d)
-            },
+            |r, z| update(z, |i, z| *z = r[i] * self.pp_dinv[i]),
             &sv,
             y,
             INNER_TOL,
@@ -340,6 +338,8 @@ impl IterativeSolver {
         // Start: the previous solution scaled to the best multiple in the energy norm
         // (exact for proportional load steps), else zero.
         let mut u = vec![0.0; n_m];
+        // The start's residual rhs - S u, when known without a further product.
+        let mut r0: Option<Vec<Real>> = None;
         let prev = self.last.lock().map(|g| g.clone()).unwrap_or(None);
         if let Some(prev) = prev {
             let mut sp = vec![0.0; n_m];
@@ -347,11 +347,24 @@ impl IterativeSolver {
             let den = dot(&prev, &sp);
             if den > 0.0 {
                 let alpha = dot(&prev, &rhs) / den;
-                u.iter_mut().zip(&prev).for_each(|(u, p)| *u = alpha * p);
+                update(&mut u, |i, u| *u = alpha * prev[i]);
+                update(&mut sp, |i, s| *s = rhs[i] - alpha * *s);
+                r0 = Some(sp);
             }
+        } else {
+            r0 = Some(rhs.clone()); // zero start
         }
+        let r0 = match r0 {
+            Some(r) => r,
+            None => {
+                let mut r = vec![0.0; n_m];
+                self.schur(&u, &mut r, &mut inner)?;
+                update(&mut r, |i, r| *r = rhs[i] - *r);
+                r
+            }
+        };
         let mut failure: Option<Error> = None;
-        let out = pcg(
+        let out = pcg_from_residual(
             |x, y| {
                 if failure.is_some() {
                     y.iter_mut().for_each(|v| *v = 0.0);
@@ -366,6 +379,7 @@ impl IterativeSolver {
             },
             &rhs,
             &mut u,
+            r0,
             self.opts.tolerance,
             self.opts.max_iterations,
         );

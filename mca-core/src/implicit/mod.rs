@@ -132,6 +132,7 @@ mod precond_amg;
 mod precond_jacobi;
 mod sparse;
 mod static_solve;
+mod vector;
 
 pub use eigen::{largest_eigenvalue, CriticalTimeStep, EigenEstimate, LanczosOptions};
 pub use iterative::{IterativeOptions, IterativeReport, IterativeSolver, Preconditioner};

@@ -1,6 +1,6 @@
 //! Preconditioned conjugate gradients for symmetric positive definite operators.
 
-use super::csr::dot;
+use super::vector::{dot, update, update2};
 use crate::math::Real;
 
 /// Outcome of a conjugate-gradient solve.
@@ -20,9 +20,26 @@ pub struct CgOutcome {
 /// `y = A x`; `m(r, z)` sets `z = M^-1 r`.
 pub fn pcg(
     mut a: impl FnMut(&[Real], &mut [Real]),
+    m: impl FnMut(&[Real], &mut [Real]),
+    b: &[Real],
+    x: &mut [Real],
+    tol: Real,
+    max_iter: usize,
+) -> CgOutcome {
+    let mut r = vec![0.0; b.len()];
+    a(x, &mut r);
+    update(&mut r, |i, r| *r = b[i] - *r);
+    pcg_from_residual(a, m, b, x, r, tol, max_iter)
+}
+
+/// [`pcg`] with the residual `r = b - A x` of the start `x` given (saves a product
+/// when the caller has it).
+pub fn pcg_from_residual(
+    mut a: impl FnMut(&[Real], &mut [Real]),
     mut m: impl FnMut(&[Real], &mut [Real]),
     b: &[Real],
     x: &mut [Real],
+    mut r: Vec<Real>,
     tol: Real,
     max_iter: usize,
 ) -> CgOutcome {
@@ -36,9 +53,6 @@ pub fn pcg(
             converged: true,
         };
     }
-    let mut r = vec![0.0; n];
-    a(x, &mut r);
-    r.iter_mut().zip(b).for_each(|(r, b)| *r = b - *r);
     let mut rel = dot(&r, &r).sqrt() / bn;
     if rel <= tol {
         // Converged from the start (a warm start): no preconditioner application.
@@ -62,10 +76,10 @@ pub fn pcg(
             break;
         }
         let alpha = rz / pq;
-        for i in 0..n {
-            x[i] += alpha * p[i];
-            r[i] -= alpha * q[i];
-        }
+        update2(x, &mut r, |i, x, r| {
+            *x += alpha * p[i];
+            *r -= alpha * q[i];
+        });
         it += 1;
         rel = dot(&r, &r).sqrt() / bn;
         if rel <= tol {
@@ -75,9 +89,7 @@ pub fn pcg(
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
-        for i in 0..n {
-            p[i] = z[i] + beta * p[i];
-        }
+        update(&mut p, |i, p| *p = z[i] + beta * *p);
     }
     CgOutcome {
         iterations: it,

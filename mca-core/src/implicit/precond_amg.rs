@@ -18,11 +18,13 @@
 //!   positive definite.
 //! * **Coarsest level**: the sparse `LDL^T` of [`super::sparse::Factorization`].
 
-use super::csr::{dot, Csr};
+use super::csr::Csr;
 use super::precond_jacobi::BlockJacobi;
 use super::sparse::{FactorKind, Factorization};
+use super::vector::{dot, update};
 use crate::error::Result;
 use crate::math::Real;
+use rayon::prelude::*;
 use std::sync::{Arc, Mutex};
 
 /// Degree of the Chebyshev smoother.
@@ -35,6 +37,8 @@ pub const COARSE_SIZE: usize = 3000;
 const POWER_STEPS: usize = 20;
 /// Most levels.
 const MAX_LEVELS: usize = 12;
+/// Nodes per parallel task of the aggregation.
+const NODE_CHUNK: usize = 1024;
 
 struct Level {
     /// The level's matrix (the finest shared with the solver).
@@ -101,7 +105,7 @@ fn largest_eigenvalue(a: &Csr, mut m: impl FnMut(&[Real], &mut [Real])) -> Real 
         if xn == 0.0 {
             break;
         }
-        x.iter_mut().for_each(|v| *v /= xn);
+        update(&mut x, |_, v| *v /= xn);
         a.mul(&x, &mut y);
         m(&y, &mut z);
         lambda = dot(&z, &z).sqrt();
@@ -114,21 +118,41 @@ fn largest_eigenvalue(a: &Csr, mut m: impl FnMut(&[Real], &mut [Real])) -> Real 
 /// node and the number of aggregates.
 fn aggregate(a: &Csr, node_ptr: &[usize], node_of: &[usize]) -> (Vec<usize>, usize) {
     let nodes = node_ptr.len() - 1;
-    let mut nbr_ptr = vec![0usize];
-    let mut nbr = Vec::new();
-    let mut mark = vec![usize::MAX; nodes];
-    for b in 0..nodes {
-        mark[b] = b;
-        for r in node_ptr[b]..node_ptr[b + 1] {
-            for k in a.ptr[r]..a.ptr[r + 1] {
-                let c = node_of[a.idx[k] as usize];
-                if mark[c] != b {
-                    mark[c] = b;
-                    nbr.push(c);
+    // Neighbour lists (the node itself left out), chunks of nodes in parallel; a mark
+    // array per task set (node numbers are unique, so marks never need resetting).
+    let parts: Vec<(Vec<usize>, Vec<usize>)> = (0..nodes.div_ceil(NODE_CHUNK))
+        .into_par_iter()
+        .map_init(
+            || vec![usize::MAX; nodes],
+            |mark, ch| {
+                let (b0, b1) = (ch * NODE_CHUNK, ((ch + 1) * NODE_CHUNK).min(nodes));
+                let (mut len, mut list) = (Vec::with_capacity(b1 - b0), Vec::new());
+                for b in b0..b1 {
+                    mark[b] = b;
+                    let start = list.len();
+                    for r in node_ptr[b]..node_ptr[b + 1] {
+                        for k in a.ptr[r]..a.ptr[r + 1] {
+                            let c = node_of[a.idx[k] as usize];
+                            if mark[c] != b {
+                                mark[c] = b;
+                                list.push(c);
+                            }
+                        }
+                    }
+                    len.push(list.len() - start);
                 }
-            }
+                (len, list)
+            },
+        )
+        .collect();
+    let mut nbr_ptr = Vec::with_capacity(nodes + 1);
+    nbr_ptr.push(0usize);
+    let mut nbr = Vec::new();
+    for (len, list) in parts {
+        for l in len {
+            nbr_ptr.push(nbr_ptr.last().unwrap() + l);
         }
-        nbr_ptr.push(nbr.len());
+        nbr.extend(list);
     }
     let none = usize::MAX;
     let mut agg = vec![none; nodes];
@@ -185,7 +209,8 @@ fn aggregate(a: &Csr, node_ptr: &[usize], node_of: &[usize]) -> (Vec<usize>, usi
 }
 
 /// Tentative prolongator of the aggregates and the coarse near-nullspace; returns
-/// `(P_tent, coarse node_ptr, coarse nullspace)`.
+/// `(P_tent, coarse node_ptr, coarse nullspace)`. Aggregates are orthonormalised in
+/// parallel.
 fn tentative(
     node_ptr: &[usize],
     agg: &[usize],
@@ -198,63 +223,46 @@ fn tentative(
     for (b, &g) in agg.iter().enumerate() {
         members[g].push(b);
     }
-    // Per fine row: (coarse column, value) entries.
-    let mut rows: Vec<Vec<(usize, Real)>> = vec![Vec::new(); n];
-    let mut cptr = vec![0usize];
+    // Per aggregate: its unknowns, the orthonormal columns and the coefficients.
+    let bases: Vec<AggregateBasis> = members
+        .par_iter()
+        .map(|mem| aggregate_basis(mem, node_ptr, null, modes))
+        .collect();
+    let mut cptr = Vec::with_capacity(n_agg + 1);
+    cptr.push(0usize);
     let mut cnull = Vec::new();
-    for mem in &members {
-        let dofs: Vec<usize> = mem
-            .iter()
-            .flat_map(|&b| node_ptr[b]..node_ptr[b + 1])
-            .collect();
-        let base = *cptr.last().unwrap();
-        // Modified Gram-Schmidt on the columns of the aggregate's nullspace rows.
-        let mut q: Vec<Vec<Real>> = Vec::new();
-        let mut rcoef: Vec<Vec<Real>> = Vec::new(); // rcoef[kept][mode]
-        for m in 0..modes {
-            let mut v: Vec<Real> = dofs.iter().map(|&d| null[d * modes + m]).collect();
-            let norm0 = dot(&v, &v).sqrt();
-            let mut coef = vec![0.0; q.len()];
-            for (l, ql) in q.iter().enumerate() {
-                let c = dot(ql, &v);
-                coef[l] = c;
-                v.iter_mut().zip(ql).for_each(|(x, y)| *x -= c * y);
-            }
-            for (l, c) in coef.into_iter().enumerate() {
-                rcoef[l][m] = c;
-            }
-            let nv = dot(&v, &v).sqrt();
-            if norm0 > 0.0 && nv > 1e-10 * norm0 {
-                v.iter_mut().for_each(|x| *x /= nv);
-                q.push(v);
-                let mut rc = vec![0.0; modes];
-                rc[m] = nv;
-                rcoef.push(rc);
-            }
+    // Each fine unknown lies in one aggregate: row d holds that aggregate's columns.
+    let mut count = vec![0usize; n];
+    for g in &bases {
+        for (k, &d) in g.dofs.iter().enumerate() {
+            count[d] = g.q.iter().filter(|ql| ql[k] != 0.0).count();
         }
-        for (l, ql) in q.iter().enumerate() {
-            for (k, &d) in dofs.iter().enumerate() {
+        for rc in &g.rcoef {
+            cnull.extend_from_slice(rc);
+        }
+        cptr.push(cptr.last().unwrap() + g.q.len());
+    }
+    let mut ptr = Vec::with_capacity(n + 1);
+    ptr.push(0usize);
+    for c in count {
+        ptr.push(ptr.last().unwrap() + c);
+    }
+    let nnz = *ptr.last().unwrap();
+    let mut idx = vec![0u32; nnz];
+    let mut val = vec![0.0; nnz];
+    for (g, base) in bases.iter().zip(&cptr) {
+        for (k, &d) in g.dofs.iter().enumerate() {
+            let mut w = ptr[d];
+            for (l, ql) in g.q.iter().enumerate() {
                 if ql[k] != 0.0 {
-                    rows[d].push((base + l, ql[k]));
+                    idx[w] = (base + l) as u32;
+                    val[w] = ql[k];
+                    w += 1;
                 }
             }
         }
-        for rc in &rcoef {
-            cnull.extend_from_slice(rc);
-        }
-        cptr.push(base + q.len());
     }
     let nc = *cptr.last().unwrap();
-    let mut ptr = vec![0usize];
-    let mut idx = Vec::new();
-    let mut val = Vec::new();
-    for row in rows {
-        for (c, v) in row {
-            idx.push(c as u32);
-            val.push(v);
-        }
-        ptr.push(idx.len());
-    }
     (
         Csr {
             rows: n,
@@ -266,6 +274,54 @@ fn tentative(
         cptr,
         cnull,
     )
+}
+
+/// The orthonormalised near-nullspace of one aggregate.
+struct AggregateBasis {
+    /// The aggregate's unknowns.
+    dofs: Vec<usize>,
+    /// Orthonormal columns over `dofs`.
+    q: Vec<Vec<Real>>,
+    /// `rcoef[l][m]`: coefficient of column `l` in mode `m` (the coarse nullspace).
+    rcoef: Vec<Vec<Real>>,
+}
+
+/// Modified Gram-Schmidt on the near-nullspace rows of the aggregate `mem` (its nodes),
+/// dependent columns dropped.
+fn aggregate_basis(
+    mem: &[usize],
+    node_ptr: &[usize],
+    null: &[Real],
+    modes: usize,
+) -> AggregateBasis {
+    let dofs: Vec<usize> = mem
+        .iter()
+        .flat_map(|&b| node_ptr[b]..node_ptr[b + 1])
+        .collect();
+    let mut q: Vec<Vec<Real>> = Vec::new();
+    let mut rcoef: Vec<Vec<Real>> = Vec::new();
+    for m in 0..modes {
+        let mut v: Vec<Real> = dofs.iter().map(|&d| null[d * modes + m]).collect();
+        let norm0 = dot(&v, &v).sqrt();
+        let mut coef = vec![0.0; q.len()];
+        for (l, ql) in q.iter().enumerate() {
+            let c = dot(ql, &v);
+            coef[l] = c;
+            v.iter_mut().zip(ql).for_each(|(x, y)| *x -= c * y);
+        }
+        for (l, c) in coef.into_iter().enumerate() {
+            rcoef[l][m] = c;
+        }
+        let nv = dot(&v, &v).sqrt();
+        if norm0 > 0.0 && nv > 1e-10 * norm0 {
+            v.iter_mut().for_each(|x| *x /= nv);
+            q.push(v);
+            let mut rc = vec![0.0; modes];
+            rc[m] = nv;
+            rcoef.push(rc);
+        }
+    }
+    AggregateBasis { dofs, q, rcoef }
 }
 
 impl Amg {
@@ -365,13 +421,14 @@ impl Amg {
         }
         let lv = &self.levels[l];
         let (w, rest) = work.split_first_mut().expect("one work set per level");
-        x.iter_mut().for_each(|v| *v = 0.0);
+        update(x, |_, v| *v = 0.0);
         chebyshev(lv, b, x, true, w);
         lv.a.residual(b, x, &mut w.res);
         lv.r.mul(&w.res, &mut w.bc);
         self.cycle(l + 1, &w.bc, &mut w.xc, rest);
         lv.p.mul(&w.xc, &mut w.res);
-        x.iter_mut().zip(&w.res).for_each(|(x, c)| *x += c);
+        let res = &w.res;
+        update(x, |i, x| *x += res[i]);
         chebyshev(lv, b, x, false, w);
     }
 }
@@ -379,7 +436,6 @@ impl Amg {
 /// Chebyshev smoothing of `A x = b` in `B^-1 A` on `[lambda / ratio, 1.1 lambda]`;
 /// `zero` when `x` is zero on entry (the first residual is then `b`, no product).
 fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real], zero: bool, w: &mut Work) {
-    let n = b.len();
     let hi = 1.1 * lv.lambda;
     let lo = lv.lambda / CHEB_RATIO;
     let theta = 0.5 * (hi + lo);
@@ -393,16 +449,16 @@ fn chebyshev(lv: &Level, b: &[Real], x: &mut [Real], zero: bool, w: &mut Work) {
         lv.a.residual(b, x, r);
     }
     lv.smoother.apply(r, d);
-    d.iter_mut().for_each(|v| *v /= theta);
+    update(d, |_, v| *v /= theta);
     for _ in 1..CHEB_DEGREE {
-        x.iter_mut().zip(d.iter()).for_each(|(x, d)| *x += d);
+        update(x, |i, x| *x += d[i]);
         lv.a.residual(b, x, r);
         lv.smoother.apply(r, z);
         let rho_new = 1.0 / (2.0 * sigma - rho);
-        for i in 0..n {
-            d[i] = rho_new * rho * d[i] + 2.0 * rho_new / delta * z[i];
-        }
+        let (cd, cz) = (rho_new * rho, 2.0 * rho_new / delta);
+        let z = &*z;
+        update(d, |i, d| *d = cd * *d + cz * z[i]);
         rho = rho_new;
     }
-    x.iter_mut().zip(d.iter()).for_each(|(x, d)| *x += d);
+    update(x, |i, x| *x += d[i]);
 }
