@@ -113,6 +113,9 @@ pub struct IterativeSolver {
     pub blocks_seconds: Real,
     /// Condensed solution of the previous solve (equilibrated), the start of the next.
     last: std::sync::Mutex<Option<Vec<Real>>>,
+    /// Start space of a solve without a previous solution (equilibrated, `k` vectors
+    /// row by row) and `k`.
+    start: Option<(Vec<Real>, usize)>,
 }
 
 impl core::fmt::Debug for IterativeSolver {
@@ -208,7 +211,22 @@ impl IterativeSolver {
             setup_seconds: t0.elapsed().as_secs_f64(),
             blocks_seconds,
             last: std::sync::Mutex::new(None),
+            start: None,
         })
+    }
+
+    /// Starts a solve without a previous solution from the best combination (in the
+    /// energy norm of `S`) of the `k` vectors `space` at the motion unknowns, row by
+    /// row (`space[i * k + j]`: vector `j` at unknown `i`); the affine fields of the
+    /// static problem. Costs `k` products with `S`; a near-affine answer then needs
+    /// fewer iterations.
+    pub fn with_start_space(mut self, space: &[Real], k: usize) -> Self {
+        assert_eq!(space.len(), self.n_m * k, "start space: wrong length");
+        let eq: Vec<Real> = (0..space.len())
+            .map(|q| space[q] / self.scale[q / k])
+            .collect();
+        self.start = (k > 0).then_some((eq, k));
+        self
     }
 
     /// `"PCG+AMG"` or `"PCG+block-Jacobi"`.
@@ -318,6 +336,46 @@ impl IterativeSolver {
         Ok(())
     }
 
+    /// `u = V alpha` minimising the energy `u^T S u / 2 - u^T rhs` over the span of the
+    /// `k` vectors `V` (`space`, row by row); directions of `V^T S V` below `1e-12` of
+    /// its largest eigenvalue (dependent or constrained-away vectors) are left out.
+    fn ritz_start(
+        &self,
+        space: &[Real],
+        k: usize,
+        rhs: &[Real],
+        u: &mut [Real],
+        inner: &mut usize,
+    ) -> Result<()> {
+        let n_m = self.n_m;
+        let cols: Vec<Vec<Real>> = (0..k)
+            .map(|j| (0..n_m).map(|i| space[i * k + j]).collect())
+            .collect();
+        let mut g = nalgebra::DMatrix::<Real>::zeros(k, k);
+        let mut w = vec![0.0; n_m];
+        for (b, cb) in cols.iter().enumerate() {
+            self.schur(cb, &mut w, inner)?;
+            for (a, ca) in cols.iter().enumerate() {
+                g[(a, b)] = dot(ca, &w);
+            }
+        }
+        let g = (&g + g.transpose()) * 0.5;
+        let f = nalgebra::DVector::from_iterator(k, cols.iter().map(|c| dot(c, rhs)));
+        let eig = g.symmetric_eigen();
+        let top = eig.eigenvalues.iter().copied().fold(0.0, Real::max);
+        let mut alpha = nalgebra::DVector::<Real>::zeros(k);
+        for (l, &lam) in eig.eigenvalues.iter().enumerate() {
+            if lam > 1e-12 * top {
+                let q = eig.eigenvectors.column(l);
+                alpha += q * (q.dot(&f) / lam);
+            }
+        }
+        update(u, |i, u| {
+            *u = (0..k).map(|j| alpha[j] * space[i * k + j]).sum();
+        });
+        Ok(())
+    }
+
     /// Solves `A x = b`; a convergence failure is an error naming the iterations and the
     /// residual reached.
     pub fn solve(&self, b: &[Real]) -> Result<(Vec<Real>, IterativeReport)> {
@@ -351,6 +409,8 @@ impl IterativeSolver {
                 update(&mut sp, |i, s| *s = rhs[i] - alpha * *s);
                 r0 = Some(sp);
             }
+        } else if let Some((space, k)) = &self.start {
+            self.ritz_start(space, *k, &rhs, &mut u, &mut inner)?;
         } else {
             r0 = Some(rhs.clone()); // zero start
         }

@@ -601,7 +601,41 @@ impl<D: Dim> LinearModel<D> {
                 null.push(self.rigid_mode_value(&centre, size, m, i));
             }
         }
-        IterativeSolver::new(a, free, n_m, node_ptr, &null, modes, opts)
+        // Start space of a first solve: the affine fields (rigid modes and uniform
+        // strains).
+        let strains = D::N * (D::N + 1) / 2;
+        let k = modes + strains;
+        let mut space = Vec::with_capacity(n_m * k);
+        for (q, &i) in free[..n_m].iter().enumerate() {
+            space.extend_from_slice(&null[q * modes..(q + 1) * modes]);
+            for m in 0..strains {
+                space.push(self.strain_mode_value(&centre, size, m, i));
+            }
+        }
+        Ok(
+            IterativeSolver::new(a, free, n_m, node_ptr, &null, modes, opts)?
+                .with_start_space(&space, k),
+        )
+    }
+
+    /// Uniform-strain mode `m` (axis pairs `p <= q`, the diagonal ones first:
+    /// `u_p = x_q`, `u_q = x_p` about the centroid, lengths scaled by the specimen
+    /// size; rotations zero) evaluated at motion component `i`.
+    fn strain_mode_value(&self, centre: &D::Vector, size: Real, m: usize, i: usize) -> Real {
+        let nd = self.dofs_per_automaton();
+        let (a, k) = (i / nd, i % nd);
+        if k >= D::N {
+            return 0.0;
+        }
+        let (p, q) = strain_axes(D::N, m);
+        let rel = (self.positions[a] - *centre) * (1.0 / size);
+        if k == p {
+            rel.get(q)
+        } else if k == q {
+            rel.get(p)
+        } else {
+            0.0
+        }
     }
 
     /// Rigid-body mode `m` (translations first, then rotations about the centroid,
@@ -755,6 +789,24 @@ impl<D: Dim> LinearModel<D> {
         }
         Ok(())
     }
+}
+
+/// Axis pair `(p, q)`, `p <= q`, of uniform-strain mode `m` in `n` dimensions: the
+/// `n` diagonal pairs first, then `(0, 1)`, `(0, 2)`, `(1, 2)`.
+fn strain_axes(n: usize, m: usize) -> (usize, usize) {
+    if m < n {
+        return (m, m);
+    }
+    let mut k = n;
+    for p in 0..n {
+        for q in p + 1..n {
+            if k == m {
+                return (p, q);
+            }
+            k += 1;
+        }
+    }
+    panic!("strain mode {m} out of range in {n} dimensions")
 }
 
 fn check_group(name: &str, group: &[u32], n: usize) -> Result<()> {

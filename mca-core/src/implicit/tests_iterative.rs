@@ -120,6 +120,44 @@ fn iterative_equals_direct_auxetic() {
     assert!(diff < 1e-8, "{diff:.3e}");
 }
 
+/// The affine start of a first solve: the two outer layers of an SC block driven by a
+/// uniform strain with `nu = 0` (the affine field is then the exact solution, see the
+/// static patch test) are solved by the start alone, without an iteration.
+#[test]
+fn affine_start_solves_a_patch_test_without_iterations() {
+    let (n, d) = (8, 1e-3);
+    let p = cubic(n, d, || 0.0);
+    let al = IsotropicElastic::new(70e9, 0.0, 2700.0).unwrap();
+    let model = LinearModel::new(&p, &[al], StressMode::ThreeD, [1.0, 1.0]).unwrap();
+    let e = [
+        [1e-4, 3e-5, -2e-5],
+        [3e-5, -4e-5, 1e-5],
+        [-2e-5, 1e-5, 6e-5],
+    ];
+    let affine = |a: usize, r: usize| -> Real { (0..3).map(|q| e[r][q] * p.positions[a][q]).sum() };
+    let layer = |a: usize| {
+        let c = [a % n, (a / n) % n, a / (n * n)];
+        c.iter().any(|&v| v < 2 || v + 2 >= n)
+    };
+    let cons: Vec<Constraint> = (0..p.len())
+        .filter(|&a| layer(a))
+        .map(|a| {
+            let u = (0..3).map(|r| Some(affine(a, r))).collect();
+            Constraint::displacement("drive", vec![a as u32], u).fix_rotation(3)
+        })
+        .collect();
+    let problem = StaticProblem::new(&model, &cons, iterative(Preconditioner::Amg), true).unwrap();
+    let sol = problem.solve(&cons, &[]).unwrap();
+    assert_eq!(sol.report.iterations, 0);
+    let big = 1e-4 * d * n as Real;
+    for a in (0..p.len()).filter(|&a| !layer(a)) {
+        for r in 0..3 {
+            let err = (sol.displacement[a][r] - affine(a, r)).abs();
+            assert!(err < 1e-9 * big, "automaton {a} component {r}: {err:.3e}");
+        }
+    }
+}
+
 #[test]
 fn mixed_sign_pivot_block_is_refused() {
     let mut p = cubic(4, 1e-3, || 0.0);
