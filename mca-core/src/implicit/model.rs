@@ -389,18 +389,10 @@ impl<D: Dim> LinearModel<D> {
             let [kb, kt] = p.couple_stiffness;
             (
                 s,
-                dl * (1.0 / p.compliance),
-                (dphi - twist) * kb + twist * kt,
+                (dl * (1.0 / p.compliance), (dphi - twist) * kb + twist * kt),
             )
         };
-        let (sigma, (tau, couple)): (Vec<Real>, (Vec<D::Vector>, Vec<D::AngVector>)) =
-            (0..self.pairs.len())
-                .into_par_iter()
-                .map(|k| {
-                    let (s, t, c) = each(k);
-                    (s, (t, c))
-                })
-                .unzip();
+        let (sigma, (tau, couple)) = (0..self.pairs.len()).into_par_iter().map(each).unzip();
         PairForces { sigma, tau, couple }
     }
 
