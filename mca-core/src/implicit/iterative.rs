@@ -18,11 +18,12 @@
 //! ([`super::precond_amg`]) on `A_mm`, the stiffness without the pivot coupling
 //! (sparse, spectrally close to `S`).
 
-use super::csr::{dot, Csr};
-use super::pcg::{pcg, CgOutcome};
+use super::csr::Csr;
+use super::pcg::{pcg, pcg_from_residual, CgOutcome};
 use super::precond_amg::Amg;
 use super::precond_jacobi::BlockJacobi;
 use super::sparse::SparseMatrix;
+use super::vector::{dot, update};
 use crate::error::{Error, Result};
 use crate::math::Real;
 use std::sync::Arc;
@@ -112,6 +113,9 @@ pub struct IterativeSolver {
     pub blocks_seconds: Real,
     /// Condensed solution of the previous solve (equilibrated), the start of the next.
     last: std::sync::Mutex<Option<Vec<Real>>>,
+    /// Start space of a solve without a previous solution (equilibrated, `k` vectors
+    /// row by row) and `k`.
+    start: Option<(Vec<Real>, usize)>,
 }
 
 impl core::fmt::Debug for IterativeSolver {
@@ -207,7 +211,22 @@ impl IterativeSolver {
             setup_seconds: t0.elapsed().as_secs_f64(),
             blocks_seconds,
             last: std::sync::Mutex::new(None),
+            start: None,
         })
+    }
+
+    /// Starts a solve without a previous solution from the best combination (in the
+    /// energy norm of `S`) of the `k` vectors `space` at the motion unknowns, row by
+    /// row (`space[i * k + j]`: vector `j` at unknown `i`); the affine fields of the
+    /// static problem. Costs `k` products with `S`; a near-affine answer then needs
+    /// fewer iterations.
+    pub fn with_start_space(mut self, space: &[Real], k: usize) -> Self {
+        assert_eq!(space.len(), self.n_m * k, "start space: wrong length");
+        let eq: Vec<Real> = (0..space.len())
+            .map(|q| space[q] / self.scale[q / k])
+            .collect();
+        self.start = (k > 0).then_some((eq, k));
+        self
     }
 
     /// `"PCG+AMG"` or `"PCG+block-Jacobi"`.
@@ -274,19 +293,16 @@ impl IterativeSolver {
         if v.is_empty() {
             return Ok(0);
         }
-        let sv: Vec<Real> = v.iter().map(|x| x * self.pp_sign).collect();
-        y.iter_mut().for_each(|x| *x = 0.0);
         let s = self.pp_sign;
+        let mut sv = vec![0.0; v.len()];
+        update(&mut sv, |i, x| *x = v[i] * s);
+        update(y, |_, x| *x = 0.0);
         let out: CgOutcome = pcg(
             |x, q| {
                 self.a_pp.mul(x, q);
-                q.iter_mut().for_each(|q| *q *= s);
+                update(q, |_, q| *q *= s);
             },
-            |r, z| {
-                z.iter_mut()
-                    .zip(r.iter().zip(&self.pp_dinv))
-                    .for_each(|(z, (r, d))| *z = r * d)
-            },
+            |r, z| update(z, |i, z| *z = r[i] * self.pp_dinv[i]),
             &sv,
             y,
             INNER_TOL,
@@ -320,6 +336,46 @@ impl IterativeSolver {
         Ok(())
     }
 
+    /// `u = V alpha` minimising the energy `u^T S u / 2 - u^T rhs` over the span of the
+    /// `k` vectors `V` (`space`, row by row); directions of `V^T S V` below `1e-12` of
+    /// its largest eigenvalue (dependent or constrained-away vectors) are left out.
+    fn ritz_start(
+        &self,
+        space: &[Real],
+        k: usize,
+        rhs: &[Real],
+        u: &mut [Real],
+        inner: &mut usize,
+    ) -> Result<()> {
+        let n_m = self.n_m;
+        let cols: Vec<Vec<Real>> = (0..k)
+            .map(|j| (0..n_m).map(|i| space[i * k + j]).collect())
+            .collect();
+        let mut g = nalgebra::DMatrix::<Real>::zeros(k, k);
+        let mut w = vec![0.0; n_m];
+        for (b, cb) in cols.iter().enumerate() {
+            self.schur(cb, &mut w, inner)?;
+            for (a, ca) in cols.iter().enumerate() {
+                g[(a, b)] = dot(ca, &w);
+            }
+        }
+        let g = (&g + g.transpose()) * 0.5;
+        let f = nalgebra::DVector::from_iterator(k, cols.iter().map(|c| dot(c, rhs)));
+        let eig = g.symmetric_eigen();
+        let top = eig.eigenvalues.iter().copied().fold(0.0, Real::max);
+        let mut alpha = nalgebra::DVector::<Real>::zeros(k);
+        for (l, &lam) in eig.eigenvalues.iter().enumerate() {
+            if lam > 1e-12 * top {
+                let q = eig.eigenvectors.column(l);
+                alpha += q * (q.dot(&f) / lam);
+            }
+        }
+        update(u, |i, u| {
+            *u = (0..k).map(|j| alpha[j] * space[i * k + j]).sum();
+        });
+        Ok(())
+    }
+
     /// Solves `A x = b`; a convergence failure is an error naming the iterations and the
     /// residual reached.
     pub fn solve(&self, b: &[Real]) -> Result<(Vec<Real>, IterativeReport)> {
@@ -340,6 +396,8 @@ impl IterativeSolver {
         // Start: the previous solution scaled to the best multiple in the energy norm
         // (exact for proportional load steps), else zero.
         let mut u = vec![0.0; n_m];
+        // The start's residual rhs - S u, when known without a further product.
+        let mut r0: Option<Vec<Real>> = None;
         let prev = self.last.lock().map(|g| g.clone()).unwrap_or(None);
         if let Some(prev) = prev {
             let mut sp = vec![0.0; n_m];
@@ -347,11 +405,26 @@ impl IterativeSolver {
             let den = dot(&prev, &sp);
             if den > 0.0 {
                 let alpha = dot(&prev, &rhs) / den;
-                u.iter_mut().zip(&prev).for_each(|(u, p)| *u = alpha * p);
+                update(&mut u, |i, u| *u = alpha * prev[i]);
+                update(&mut sp, |i, s| *s = rhs[i] - alpha * *s);
+                r0 = Some(sp);
             }
+        } else if let Some((space, k)) = &self.start {
+            self.ritz_start(space, *k, &rhs, &mut u, &mut inner)?;
+        } else {
+            r0 = Some(rhs.clone()); // zero start
         }
+        let r0 = match r0 {
+            Some(r) => r,
+            None => {
+                let mut r = vec![0.0; n_m];
+                self.schur(&u, &mut r, &mut inner)?;
+                update(&mut r, |i, r| *r = rhs[i] - *r);
+                r
+            }
+        };
         let mut failure: Option<Error> = None;
-        let out = pcg(
+        let out = pcg_from_residual(
             |x, y| {
                 if failure.is_some() {
                     y.iter_mut().for_each(|v| *v = 0.0);
@@ -366,6 +439,7 @@ impl IterativeSolver {
             },
             &rhs,
             &mut u,
+            r0,
             self.opts.tolerance,
             self.opts.max_iterations,
         );
