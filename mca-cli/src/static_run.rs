@@ -20,8 +20,8 @@ use crate::scene::{LinearSolverKind, PreconditionerKind, RunConfig};
 use crate::series::{self, Series};
 use anyhow::{bail, Context, Result};
 use mca_core::implicit::{
-    Constraint, FactorKind, IterativeOptions, LanczosOptions, LinearModel, LinearSolver, Load,
-    Preconditioner, StaticProblem, StaticSolution,
+    Constraint, FactorKind, IterativeOptions, IterativeReport, LanczosOptions, LinearModel,
+    LinearSolver, Load, Preconditioner, StaticProblem, StaticSolution,
 };
 use mca_core::math::{Dim, Real, VectorSpace};
 use mca_core::response::ResponseFunction;
@@ -400,6 +400,7 @@ pub fn run<D: SceneDim>(
     let mut worst_support: Real = 0.0;
     let mut reaction_scale: Real = 0.0;
     let (mut first_step_s, mut steps_s) = (0.0, 0.0);
+    let mut first_split = IterativeReport::default();
     for k in 1..=load_steps {
         let t = duration * k as Real / load_steps as Real;
         let ld = loads(built, t);
@@ -409,6 +410,7 @@ pub fn run<D: SceneDim>(
         steps_s += step_s;
         if k == 1 {
             first_step_s = step_s;
+            first_split = sol.report.iterative;
         }
         worst_support = worst_support.max(sol.support_reaction);
         for r in &sol.reactions {
@@ -483,6 +485,18 @@ pub fn run<D: SceneDim>(
                 r.reduce_seconds,
                 r.factor_seconds - r.reduce_seconds,
             );
+            if r.method.starts_with("PCG") {
+                let f = &first_split;
+                println!(
+                    "  first load step: start {:.3} s, preconditioner {:.3} s, products {:.3} s \
+                     ({} iterations, {} inner)",
+                    f.start_seconds,
+                    f.precondition_seconds,
+                    f.product_seconds,
+                    f.iterations,
+                    f.inner_iterations
+                );
+            }
         }
     }
     let series = Series { columns, rows };

@@ -11,9 +11,42 @@ use rayon::prelude::*;
 /// Rows per parallel task of a matrix-vector product.
 const ROW_CHUNK: usize = 2048;
 
-/// A rectangular sparse matrix in compressed-row form, column indices sorted per row.
+/// The type of a stored value: [`Real`] for the operators, `f32` for the multigrid
+/// hierarchy, whose products (bound by memory traffic) then read 8 bytes an entry
+/// instead of 12. Products always sum in [`Real`].
+pub trait Entry: Copy + Default + Send + Sync + 'static {
+    /// The value in [`Real`].
+    fn widen(self) -> Real;
+    /// The nearest value of this type.
+    fn narrow(v: Real) -> Self;
+}
+
+impl Entry for f64 {
+    #[inline]
+    fn widen(self) -> Real {
+        self
+    }
+    #[inline]
+    fn narrow(v: Real) -> Self {
+        v
+    }
+}
+
+impl Entry for f32 {
+    #[inline]
+    fn widen(self) -> Real {
+        Real::from(self)
+    }
+    #[inline]
+    fn narrow(v: Real) -> Self {
+        v as f32
+    }
+}
+
+/// A rectangular sparse matrix in compressed-row form, column indices sorted per row,
+/// values of type `V`.
 #[derive(Clone, Debug, Default)]
-pub struct Csr {
+pub struct Csr<V: Entry = Real> {
     /// Rows.
     pub rows: usize,
     /// Columns.
@@ -24,7 +57,65 @@ pub struct Csr {
     /// the products, which are bound by it).
     pub idx: Vec<u32>,
     /// Value of each stored entry.
-    pub val: Vec<Real>,
+    pub val: Vec<V>,
+}
+
+impl<V: Entry> Csr<V> {
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.val.len()
+    }
+
+    /// Row `r` of `A` times `x`, in four partial sums (a single running sum waits for
+    /// each addition to finish: four let the products of a row overlap), added in a
+    /// fixed order.
+    #[inline]
+    fn row_dot(&self, r: usize, x: &[Real]) -> Real {
+        let span = self.ptr[r]..self.ptr[r + 1];
+        let (val, idx) = (&self.val[span.clone()], &self.idx[span]);
+        let mut acc = [0.0; 4];
+        let (vq, iq) = (val.chunks_exact(4), idx.chunks_exact(4));
+        let (vr, ir) = (vq.remainder(), iq.remainder());
+        for (v, i) in vq.zip(iq) {
+            for q in 0..4 {
+                acc[q] += v[q].widen() * x[i[q] as usize];
+            }
+        }
+        let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        for (v, &i) in vr.iter().zip(ir) {
+            s += v.widen() * x[i as usize];
+        }
+        s
+    }
+
+    /// `y[r] = f(r, y[r], (A x)[r])` for every row, rows in parallel.
+    fn rows_with(&self, x: &[Real], y: &mut [Real], f: impl Fn(usize, Real, Real) -> Real + Sync) {
+        y[..self.rows]
+            .par_chunks_mut(ROW_CHUNK)
+            .enumerate()
+            .for_each(|(c, out)| {
+                let r0 = c * ROW_CHUNK;
+                for (q, v) in out.iter_mut().enumerate() {
+                    let r = r0 + q;
+                    *v = f(r, *v, self.row_dot(r, x));
+                }
+            });
+    }
+
+    /// `y = A x` (rows in parallel).
+    pub fn mul(&self, x: &[Real], y: &mut [Real]) {
+        self.rows_with(x, y, |_, _, ax| ax);
+    }
+
+    /// `y = b - A x` (rows in parallel).
+    pub fn residual(&self, b: &[Real], x: &[Real], y: &mut [Real]) {
+        self.rows_with(x, y, |r, _, ax| b[r] - ax);
+    }
+
+    /// `y -= A x` (rows in parallel).
+    pub fn mul_sub(&self, x: &[Real], y: &mut [Real]) {
+        self.rows_with(x, y, |_, v, ax| v - ax);
+    }
 }
 
 impl Csr {
@@ -110,9 +201,15 @@ impl Csr {
         }
     }
 
-    /// Number of stored entries.
-    pub fn nnz(&self) -> usize {
-        self.val.len()
+    /// The same matrix with single-precision values (the pattern copied).
+    pub fn to_single(&self) -> Csr<f32> {
+        Csr {
+            rows: self.rows,
+            cols: self.cols,
+            ptr: self.ptr.clone(),
+            idx: self.idx.clone(),
+            val: self.val.iter().map(|&v| f32::narrow(v)).collect(),
+        }
     }
 
     /// The diagonal (square matrices).
@@ -124,45 +221,6 @@ impl Csr {
                     .map_or(0.0, |k| self.val[k])
             })
             .collect()
-    }
-
-    /// Row `r` of `A` times `x`.
-    #[inline]
-    fn row_dot(&self, r: usize, x: &[Real]) -> Real {
-        let mut s = 0.0;
-        for k in self.ptr[r]..self.ptr[r + 1] {
-            s += self.val[k] * x[self.idx[k] as usize];
-        }
-        s
-    }
-
-    /// `y[r] = f(r, y[r], (A x)[r])` for every row, rows in parallel.
-    fn rows_with(&self, x: &[Real], y: &mut [Real], f: impl Fn(usize, Real, Real) -> Real + Sync) {
-        y[..self.rows]
-            .par_chunks_mut(ROW_CHUNK)
-            .enumerate()
-            .for_each(|(c, out)| {
-                let r0 = c * ROW_CHUNK;
-                for (q, v) in out.iter_mut().enumerate() {
-                    let r = r0 + q;
-                    *v = f(r, *v, self.row_dot(r, x));
-                }
-            });
-    }
-
-    /// `y = A x` (rows in parallel).
-    pub fn mul(&self, x: &[Real], y: &mut [Real]) {
-        self.rows_with(x, y, |_, _, ax| ax);
-    }
-
-    /// `y = b - A x` (rows in parallel).
-    pub fn residual(&self, b: &[Real], x: &[Real], y: &mut [Real]) {
-        self.rows_with(x, y, |r, _, ax| b[r] - ax);
-    }
-
-    /// `y -= A x` (rows in parallel).
-    pub fn mul_sub(&self, x: &[Real], y: &mut [Real]) {
-        self.rows_with(x, y, |_, v, ax| v - ax);
     }
 
     /// The transpose.

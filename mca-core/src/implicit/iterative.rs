@@ -29,8 +29,20 @@ use crate::math::Real;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// Relative residual of the inner pivot solves.
+/// Relative residual of the inner pivot solves: the strictest, for the products that
+/// start a solve and for the pivots of its answer.
 pub const INNER_TOL: Real = 1e-13;
+/// Inner tolerance of the products of the outer iteration at relative residual `rel`:
+/// `INNER_RELAX * tol / rel` (see [`pcg_from_residual`]), between [`INNER_TOL`] and
+/// [`INNER_LOOSEST`]. Summed over the outer iterations the residual gap stays below
+/// about `2 INNER_RELAX` times the iterations of the outer tolerance.
+pub const INNER_RELAX: Real = 1e-3;
+/// Loosest inner tolerance of a relaxed product.
+pub const INNER_LOOSEST: Real = 1e-4;
+/// Inner tolerance of the products that choose the start of a first solve within its
+/// start space: the start only has to be good, its residual is then computed to
+/// [`INNER_TOL`].
+pub const START_INNER_TOL: Real = 1e-8;
 /// Most iterations of an inner pivot solve.
 const INNER_MAX: usize = 1000;
 
@@ -85,6 +97,44 @@ pub struct IterativeReport {
     pub inner_iterations: usize,
     /// Relative residual of the outer iteration.
     pub residual: Real,
+    /// Wall time choosing the start (previous solution or start space), s.
+    pub start_seconds: Real,
+    /// Wall time in the preconditioner (V-cycles or block Jacobi), s.
+    pub precondition_seconds: Real,
+    /// Wall time in the products with the condensed stiffness of the outer iteration
+    /// (their inner pivot solves included), s.
+    pub product_seconds: Real,
+}
+
+/// A solve kept for the next one (equilibrated unknowns).
+#[derive(Clone)]
+struct Previous {
+    /// Right-hand side.
+    b: Vec<Real>,
+    /// Solution, motion and pivots.
+    x: Vec<Real>,
+    /// Relative residual of the outer iteration.
+    residual: Real,
+}
+
+/// Largest entry of `b - alpha a` relative to the largest of `b` below which `b` counts
+/// as the multiple `alpha a` of a previous right-hand side (round-off of the load
+/// scaling).
+const PROPORTIONAL: Real = 1e-14;
+
+/// `alpha` with `b = alpha a` to [`PROPORTIONAL`], if there is one (`a` not zero).
+fn multiple_of(b: &[Real], a: &[Real]) -> Option<Real> {
+    let aa = dot(a, a);
+    if b.len() != a.len() || aa <= 0.0 {
+        return None;
+    }
+    let alpha = dot(a, b) / aa;
+    let big = b.iter().fold(0.0 as Real, |m, v| m.max(v.abs()));
+    let off = b
+        .iter()
+        .zip(a)
+        .fold(0.0 as Real, |m, (b, a)| m.max((b - alpha * a).abs()));
+    (alpha.is_finite() && off <= PROPORTIONAL * big).then_some(alpha)
 }
 
 enum Precond {
@@ -96,7 +146,7 @@ enum Precond {
 pub struct IterativeSolver {
     n_m: usize,
     scale: Vec<Real>,
-    /// Shared with the finest multigrid level.
+    /// Shared with the multigrid set-up (its levels keep single-precision copies).
     a_mm: Arc<Csr>,
     a_mp: Csr,
     a_pm: Csr,
@@ -111,8 +161,9 @@ pub struct IterativeSolver {
     /// Part of [`IterativeSolver::setup_seconds`] spent taking the equilibrated blocks
     /// out of the matrix, s.
     pub blocks_seconds: Real,
-    /// Condensed solution of the previous solve (equilibrated), the start of the next.
-    last: std::sync::Mutex<Option<Vec<Real>>>,
+    /// The previous solve: the start of the next, or its answer for a proportional
+    /// right-hand side.
+    last: std::sync::Mutex<Option<Previous>>,
     /// Start space of a solve without a previous solution (equilibrated, `k` vectors
     /// row by row) and `k`.
     start: Option<(Vec<Real>, usize)>,
@@ -288,8 +339,9 @@ impl IterativeSolver {
         y.iter_mut().zip(&self.scale).for_each(|(y, s)| *y /= s);
     }
 
-    /// `y = A_pp^-1 v` by inner conjugate gradients; returns the iterations.
-    fn pivot_solve(&self, v: &[Real], y: &mut [Real]) -> Result<usize> {
+    /// `y = A_pp^-1 v` by inner conjugate gradients to the relative residual `tol`;
+    /// returns the iterations.
+    fn pivot_solve(&self, v: &[Real], y: &mut [Real], tol: Real) -> Result<usize> {
         if v.is_empty() {
             return Ok(0);
         }
@@ -305,7 +357,7 @@ impl IterativeSolver {
             |r, z| update(z, |i, z| *z = r[i] * self.pp_dinv[i]),
             &sv,
             y,
-            INNER_TOL,
+            tol,
             INNER_MAX,
         );
         if !out.converged {
@@ -313,7 +365,7 @@ impl IterativeSolver {
                 what: "iterative linear solver".into(),
                 why: format!(
                     "the inner pivot solve did not converge: {} iterations, relative \
-                     residual {:.3e} (tolerance {INNER_TOL:.0e})",
+                     residual {:.3e} (tolerance {tol:.0e})",
                     out.iterations, out.residual
                 ),
             });
@@ -321,8 +373,14 @@ impl IterativeSolver {
         Ok(out.iterations)
     }
 
-    /// `y = S x`; adds the inner iterations to `inner`.
+    /// `y = S x`, the pivot block solved to [`INNER_TOL`]; adds the inner iterations to
+    /// `inner`.
     fn schur(&self, x: &[Real], y: &mut [Real], inner: &mut usize) -> Result<()> {
+        self.schur_to(x, y, inner, INNER_TOL)
+    }
+
+    /// [`IterativeSolver::schur`] with the pivot block solved to `tol`.
+    fn schur_to(&self, x: &[Real], y: &mut [Real], inner: &mut usize, tol: Real) -> Result<()> {
         self.a_mm.mul(x, y);
         let np = self.a_pp.rows;
         if np == 0 {
@@ -331,7 +389,7 @@ impl IterativeSolver {
         let mut t = vec![0.0; np];
         self.a_pm.mul(x, &mut t);
         let mut w = vec![0.0; np];
-        *inner += self.pivot_solve(&t, &mut w)?;
+        *inner += self.pivot_solve(&t, &mut w, tol)?;
         self.a_mp.mul_sub(&w, y);
         Ok(())
     }
@@ -354,7 +412,7 @@ impl IterativeSolver {
         let mut g = nalgebra::DMatrix::<Real>::zeros(k, k);
         let mut w = vec![0.0; n_m];
         for (b, cb) in cols.iter().enumerate() {
-            self.schur(cb, &mut w, inner)?;
+            self.schur_to(cb, &mut w, inner, START_INNER_TOL)?;
             for (a, ca) in cols.iter().enumerate() {
                 g[(a, b)] = dot(ca, &w);
             }
@@ -382,24 +440,43 @@ impl IterativeSolver {
         let n_m = self.n_m;
         let np = self.a_pp.rows;
         let bs: Vec<Real> = b.iter().zip(&self.scale).map(|(b, s)| b * s).collect();
+        let prev = self.last.lock().map(|g| g.clone()).unwrap_or(None);
+        // A right-hand side proportional to the previous one (the load steps of a
+        // linear scene): the solution is the same multiple, with the same relative
+        // residual, and no product is needed.
+        if let Some(prev) = &prev {
+            if let Some(alpha) = multiple_of(&bs, &prev.b) {
+                let x = prev
+                    .x
+                    .iter()
+                    .zip(&self.scale)
+                    .map(|(x, s)| alpha * x * s)
+                    .collect();
+                let report = IterativeReport {
+                    residual: prev.residual,
+                    ..IterativeReport::default()
+                };
+                return Ok((x, report));
+            }
+        }
         let (bm, bp) = bs.split_at(n_m);
         let mut inner = 0;
         // Condensed right-hand side bm - A_mp A_pp^-1 bp.
         let mut rhs = bm.to_vec();
         if np > 0 && bp.iter().any(|&v| v != 0.0) {
             let mut w = vec![0.0; np];
-            inner += self.pivot_solve(bp, &mut w)?;
+            inner += self.pivot_solve(bp, &mut w, INNER_TOL)?;
             let mut c = vec![0.0; n_m];
             self.a_mp.mul(&w, &mut c);
             rhs.iter_mut().zip(&c).for_each(|(r, c)| *r -= c);
         }
         // Start: the previous solution scaled to the best multiple in the energy norm
         // (exact for proportional load steps), else zero.
+        let t_start = Instant::now();
         let mut u = vec![0.0; n_m];
         // The start's residual rhs - S u, when known without a further product.
         let mut r0: Option<Vec<Real>> = None;
-        let prev = self.last.lock().map(|g| g.clone()).unwrap_or(None);
-        if let Some(prev) = prev {
+        if let Some(prev) = prev.map(|p| p.x[..n_m].to_vec()) {
             let mut sp = vec![0.0; n_m];
             self.schur(&prev, &mut sp, &mut inner)?;
             let den = dot(&prev, &sp);
@@ -423,19 +500,29 @@ impl IterativeSolver {
                 r
             }
         };
+        let start_seconds = t_start.elapsed().as_secs_f64();
         let mut failure: Option<Error> = None;
+        let tol = self.opts.tolerance;
+        let (mut product_seconds, mut precondition_seconds) = (0.0, 0.0);
         let out = pcg_from_residual(
-            |x, y| {
+            |x, y, rel| {
+                let t = Instant::now();
+                let eta = (INNER_RELAX * tol / rel).clamp(INNER_TOL, INNER_LOOSEST);
                 if failure.is_some() {
                     y.iter_mut().for_each(|v| *v = 0.0);
-                } else if let Err(e) = self.schur(x, y, &mut inner) {
+                } else if let Err(e) = self.schur_to(x, y, &mut inner, eta) {
                     failure = Some(e);
                     y.iter_mut().for_each(|v| *v = 0.0);
                 }
+                product_seconds += t.elapsed().as_secs_f64();
             },
-            |r, z| match &self.precond {
-                Precond::Jacobi(j) => j.apply(r, z),
-                Precond::Amg(m) => m.apply(r, z),
+            |r, z| {
+                let t = Instant::now();
+                match &self.precond {
+                    Precond::Jacobi(j) => j.apply(r, z),
+                    Precond::Amg(m) => m.apply(r, z),
+                }
+                precondition_seconds += t.elapsed().as_secs_f64();
             },
             &rhs,
             &mut u,
@@ -460,17 +547,21 @@ impl IterativeSolver {
                 ),
             });
         }
-        if let Ok(mut g) = self.last.lock() {
-            *g = Some(u.clone());
-        }
         // Pivots: A_pp p = bp - A_pm u.
         let mut x = u;
         if np > 0 {
             let mut t = vec![0.0; np];
             self.a_pm.residual(bp, &x, &mut t);
             let mut p = vec![0.0; np];
-            inner += self.pivot_solve(&t, &mut p)?;
+            inner += self.pivot_solve(&t, &mut p, INNER_TOL)?;
             x.extend(p);
+        }
+        if let Ok(mut g) = self.last.lock() {
+            *g = Some(Previous {
+                x: x.clone(),
+                b: bs,
+                residual: out.residual,
+            });
         }
         x.iter_mut().zip(&self.scale).for_each(|(x, s)| *x *= s);
         Ok((
@@ -479,6 +570,9 @@ impl IterativeSolver {
                 iterations: out.iterations,
                 inner_iterations: inner,
                 residual: out.residual,
+                start_seconds,
+                precondition_seconds,
+                product_seconds,
             },
         ))
     }

@@ -29,13 +29,18 @@ pub fn pcg(
     let mut r = vec![0.0; b.len()];
     a(x, &mut r);
     update(&mut r, |i, r| *r = b[i] - *r);
-    pcg_from_residual(a, m, b, x, r, tol, max_iter)
+    pcg_from_residual(|x, y, _| a(x, y), m, b, x, r, tol, max_iter)
 }
 
 /// [`pcg`] with the residual `r = b - A x` of the start `x` given (saves a product
-/// when the caller has it).
+/// when the caller has it). The operator `a(x, y, rel)` is also told the relative
+/// residual `rel` the iteration has reached, so an operator that is itself an inner
+/// solve can be less accurate as the outer iteration converges (the residual gap of
+/// an inexact product `A p + e` grows by `alpha |e|`, and `alpha |A p|` is of the
+/// order of the residual, so an error `|e| <= eta |A p|` with `eta` proportional to
+/// `tol / rel` keeps the gap proportional to `tol`).
 pub fn pcg_from_residual(
-    mut a: impl FnMut(&[Real], &mut [Real]),
+    mut a: impl FnMut(&[Real], &mut [Real], Real),
     mut m: impl FnMut(&[Real], &mut [Real]),
     b: &[Real],
     x: &mut [Real],
@@ -69,7 +74,7 @@ pub fn pcg_from_residual(
     let mut rz = dot(&r, &z);
     let mut it = 0;
     while rel > tol && it < max_iter {
-        a(&p, &mut q);
+        a(&p, &mut q, rel);
         let pq = dot(&p, &q);
         if pq.is_nan() || pq <= 0.0 {
             // Not positive definite (or broken down): report as not converged.

@@ -40,14 +40,17 @@ const MAX_LEVELS: usize = 12;
 /// Nodes per parallel task of the aggregation.
 const NODE_CHUNK: usize = 1024;
 
+/// One level of the V-cycle, its matrices in single precision: the cycle is a
+/// preconditioner, and its products read a third fewer bytes (the outer iteration's
+/// operator stays in double precision, so the answer's accuracy is unchanged).
 struct Level {
-    /// The level's matrix (the finest shared with the solver).
-    a: Arc<Csr>,
-    smoother: BlockJacobi,
+    /// The level's matrix.
+    a: Csr<f32>,
+    smoother: BlockJacobi<f32>,
     /// Largest eigenvalue of `B^-1 A` (block-diagonal `B`), estimated.
     lambda: Real,
-    p: Csr,
-    r: Csr,
+    p: Csr<f32>,
+    r: Csr<f32>,
 }
 
 /// A smoothed-aggregation multigrid hierarchy.
@@ -358,16 +361,16 @@ impl Amg {
             drop(pt);
             let r = p.transpose();
             let ac = r.matmul(&a.matmul(&p));
-            let smoother = BlockJacobi::new(&a, &node_ptr)?;
+            let smoother = BlockJacobi::<f32>::new(&a, &node_ptr)?;
             let lambda = largest_eigenvalue(&a, |r, z| smoother.apply(r, z));
             sizes.push(ac.rows);
             nonzeros.push(ac.nnz());
             levels.push(Level {
-                a,
+                a: a.to_single(),
                 smoother,
                 lambda,
-                p,
-                r,
+                p: p.to_single(),
+                r: r.to_single(),
             });
             a = Arc::new(ac);
             node_ptr = cptr;

@@ -1,7 +1,7 @@
 //! Block Jacobi: the inverse of the diagonal blocks of one automaton's (or one
 //! aggregate's) unknowns, up to 6 x 6 in 3D, 3 x 3 in 2D.
 
-use super::csr::Csr;
+use super::csr::{Csr, Entry};
 use crate::error::{Error, Result};
 use crate::math::Real;
 use nalgebra::DMatrix;
@@ -10,17 +10,17 @@ use rayon::prelude::*;
 /// Nodes per parallel task.
 const NODE_CHUNK: usize = 512;
 
-/// Inverses of the diagonal blocks of a square matrix; node `b` owns the unknowns
-/// `node_ptr[b]..node_ptr[b + 1]`.
+/// Inverses of the diagonal blocks of a square matrix, stored as `V` (inverted in
+/// [`Real`]); node `b` owns the unknowns `node_ptr[b]..node_ptr[b + 1]`.
 #[derive(Clone, Debug)]
-pub struct BlockJacobi {
+pub struct BlockJacobi<V: Entry = Real> {
     node_ptr: Vec<usize>,
     /// Start of each node's inverse (row-major) in `inv`.
     off: Vec<usize>,
-    inv: Vec<Real>,
+    inv: Vec<V>,
 }
 
-impl BlockJacobi {
+impl<V: Entry> BlockJacobi<V> {
     /// Inverts the diagonal blocks of `a`. Fails on a block that is not positive
     /// definite.
     pub fn new(a: &Csr, node_ptr: &[usize]) -> Result<Self> {
@@ -31,12 +31,13 @@ impl BlockJacobi {
             total += (w[1] - w[0]).pow(2);
         }
         let nodes = node_ptr.len() - 1;
-        let blocks: Vec<Result<Vec<Real>>> = (0..nodes.div_ceil(NODE_CHUNK))
+        let blocks: Vec<Result<Vec<V>>> = (0..nodes.div_ceil(NODE_CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut out = Vec::new();
                 for b in c * NODE_CHUNK..((c + 1) * NODE_CHUNK).min(nodes) {
-                    out.extend(inverse_block(a, node_ptr[b], node_ptr[b + 1])?);
+                    let inv = inverse_block(a, node_ptr[b], node_ptr[b + 1])?;
+                    out.extend(inv.into_iter().map(V::narrow));
                 }
                 Ok(out)
             })
@@ -72,13 +73,16 @@ impl BlockJacobi {
             for b in b0..(b0 + NODE_CHUNK).min(nodes) {
                 let (s, e) = (self.node_ptr[b], self.node_ptr[b + 1]);
                 let m = e - s;
+                // The inverse is symmetric: column `j` is row `j`, and the outputs
+                // are summed side by side, column after column.
                 let inv = &self.inv[self.off[b]..self.off[b] + m * m];
-                for i in 0..m {
-                    let mut v = 0.0;
-                    for j in 0..m {
-                        v += inv[i * m + j] * r[s + j];
+                let o = &mut out[s - base..e - base];
+                o.fill(0.0);
+                for (j, col) in inv.chunks_exact(m).enumerate() {
+                    let rj = r[s + j];
+                    for (o, c) in o.iter_mut().zip(col) {
+                        *o += c.widen() * rj;
                     }
-                    out[s - base + i] = v;
                 }
             }
         });
@@ -106,10 +110,11 @@ fn inverse_block(a: &Csr, s: usize, e: usize) -> Result<Vec<Real>> {
         ),
     })?;
     let bi = chol.inverse();
+    // Exactly symmetric, as `apply` reads it by columns.
     let mut out = Vec::with_capacity(m * m);
     for r in 0..m {
         for c in 0..m {
-            out.push(bi[(r, c)]);
+            out.push(0.5 * (bi[(r, c)] + bi[(c, r)]));
         }
     }
     Ok(out)

@@ -158,6 +158,46 @@ fn affine_start_solves_a_patch_test_without_iterations() {
     }
 }
 
+/// A load step proportional to the previous one (the ramp of a linear scene) is the
+/// same multiple of the previous solution, found without an iteration; a load that is
+/// not proportional still iterates, and both equal the direct solution.
+#[test]
+fn proportional_load_step_reuses_the_previous_solution() {
+    let p = cubic(8, 1e-3, || 0.0);
+    let model = LinearModel::new(&p, &materials()[..1], StressMode::ThreeD, [1.0, 1.0]).unwrap();
+    let scaled = |cons: &[Constraint], f: Real| -> Vec<Constraint> {
+        cons.iter()
+            .map(|c| {
+                let mut c = c.clone();
+                c.displacement.iter_mut().flatten().for_each(|v| *v *= f);
+                c
+            })
+            .collect()
+    };
+    let first = tension(&p);
+    let problem = StaticProblem::new(&model, &first, iterative(Preconditioner::Amg), true).unwrap();
+    let direct = StaticProblem::new(&model, &first, FactorKind::Auto, true).unwrap();
+    let s1 = problem.solve(&first, &[]).unwrap();
+    assert!(s1.report.iterations > 0);
+    let second = scaled(&first, 2.5);
+    let s2 = problem.solve(&second, &[]).unwrap();
+    assert_eq!(s2.report.iterations, 0);
+    let d2 = direct.solve(&second, &[]).unwrap();
+    let diff = difference(&d2, &s2, p.spacing);
+    assert!(diff < 1e-8, "proportional step against direct: {diff:.3e}");
+    // The bottom layer moved too: not a multiple of the previous load.
+    let mut third = scaled(&first, 3.0);
+    third[0].displacement[1] = Some(1e-7);
+    let s3 = problem.solve(&third, &[]).unwrap();
+    assert!(
+        s3.report.iterations > 0,
+        "a new load direction must iterate"
+    );
+    let d3 = direct.solve(&third, &[]).unwrap();
+    let diff = difference(&d3, &s3, p.spacing);
+    assert!(diff < 1e-8, "new load direction against direct: {diff:.3e}");
+}
+
 #[test]
 fn mixed_sign_pivot_block_is_refused() {
     let mut p = cubic(4, 1e-3, || 0.0);
