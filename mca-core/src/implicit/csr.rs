@@ -262,7 +262,10 @@ impl Csr {
     /// `P^T (A P)` of a symmetric `A`): only the upper triangle is summed (about half
     /// the work), and the lower one is its mirror, so the result is exactly symmetric.
     pub fn matmul_symmetric(&self, b: &Csr) -> Csr {
-        assert_eq!(self.rows, b.cols, "matmul_symmetric: the product is not square");
+        assert_eq!(
+            self.rows, b.cols,
+            "matmul_symmetric: the product is not square"
+        );
         let upper = self.product(b, None, true);
         // Row r of the result: the strictly lower part (row r of the transpose of the
         // strictly upper part), then the upper part of row r.
@@ -330,7 +333,8 @@ impl Csr {
                         let (j, a) = (self.idx[k] as usize, f * self.val[k]);
                         let mut first = b.ptr[j];
                         if upper {
-                            first += b.idx[first..b.ptr[j + 1]].partition_point(|&c| (c as usize) < r);
+                            first +=
+                                b.idx[first..b.ptr[j + 1]].partition_point(|&c| (c as usize) < r);
                         }
                         for l in first..b.ptr[j + 1] {
                             let c = b.idx[l] as usize;

@@ -8,8 +8,11 @@
 //! [`crate::implicit`]), symmetric positive definite once the constraints remove the
 //! rigid-body modes, for `nu > 0` and `nu < 0` alike. `N^-1` is dense but `N` is
 //! strictly diagonally dominant and well conditioned (one unknown per automaton), so
-//! `A_pp^-1 v` is an inner Jacobi-preconditioned conjugate-gradient solve to
-//! [`INNER_TOL`], a few tens of cheap products. Specimens mixing `c > 0` and `c < 0`
+//! `A_pp^-1 v` is an inner Jacobi-preconditioned conjugate-gradient solve, a few tens
+//! of cheap products: to [`INNER_TOL`] where a product must be exact, to a tolerance
+//! that grows as the outer residual falls inside the outer iteration ([`INNER_RELAX`]).
+//! A right-hand side proportional to the previous one is answered by the same multiple
+//! of the previous solution. Specimens mixing `c > 0` and `c < 0`
 //! (an indefinite `N`) are refused: the direct solver handles them.
 //!
 //! Everything runs on the symmetrically equilibrated matrix (`D A D`,

@@ -17,6 +17,10 @@
 //!   polynomial before and after the coarse correction, so the V-cycle is symmetric
 //!   positive definite.
 //! * **Coarsest level**: the sparse `LDL^T` of [`super::sparse::Factorization`].
+//! * **Precision**: the hierarchy is built in double precision and its levels keep
+//!   single-precision copies of their matrices, prolongators and block inverses (the
+//!   products still sum in double precision); the coarsest factor stays in double
+//!   precision. At 1e5 FCC automata the iterations to `1e-10` are the same (26).
 
 use super::csr::Csr;
 use super::precond_jacobi::BlockJacobi;
