@@ -20,7 +20,7 @@ use crate::scene::{LinearSolverKind, PreconditionerKind, RunConfig};
 use crate::series::{self, Series};
 use anyhow::{bail, Context, Result};
 use mca_core::implicit::{
-    Constraint, FactorKind, IterativeOptions, IterativeReport, LanczosOptions, LinearModel,
+    Constraint, FactorKind, IterativeOptions, IterativeTimes, LanczosOptions, LinearModel,
     LinearSolver, Load, Preconditioner, StaticProblem, StaticSolution,
 };
 use mca_core::math::{Dim, Real, VectorSpace};
@@ -400,7 +400,8 @@ pub fn run<D: SceneDim>(
     let mut worst_support: Real = 0.0;
     let mut reaction_scale: Real = 0.0;
     let (mut first_step_s, mut steps_s) = (0.0, 0.0);
-    let mut first_split = IterativeReport::default();
+    let mut first_times = IterativeTimes::default();
+    let (mut first_iterations, mut first_inner) = (0, 0);
     for k in 1..=load_steps {
         let t = duration * k as Real / load_steps as Real;
         let ld = loads(built, t);
@@ -410,7 +411,9 @@ pub fn run<D: SceneDim>(
         steps_s += step_s;
         if k == 1 {
             first_step_s = step_s;
-            first_split = sol.report.iterative;
+            first_times = sol.report.iterative_times;
+            first_iterations = sol.report.iterations;
+            first_inner = sol.report.inner_iterations;
         }
         worst_support = worst_support.max(sol.support_reaction);
         for r in &sol.reactions {
@@ -486,15 +489,11 @@ pub fn run<D: SceneDim>(
                 r.factor_seconds - r.reduce_seconds,
             );
             if r.method.starts_with("PCG") {
-                let f = &first_split;
+                let f = &first_times;
                 println!(
                     "  first load step: start {:.3} s, preconditioner {:.3} s, products {:.3} s \
-                     ({} iterations, {} inner)",
-                    f.start_seconds,
-                    f.precondition_seconds,
-                    f.product_seconds,
-                    f.iterations,
-                    f.inner_iterations
+                     ({first_iterations} iterations, {first_inner} inner)",
+                    f.start_seconds, f.precondition_seconds, f.product_seconds,
                 );
             }
         }

@@ -100,12 +100,19 @@ pub struct IterativeReport {
     pub inner_iterations: usize,
     /// Relative residual of the outer iteration.
     pub residual: Real,
-    /// Wall time choosing the start (previous solution or start space), s.
+    /// Where the solve's time went.
+    pub times: IterativeTimes,
+}
+
+/// Wall time of an iterative solve by part, s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IterativeTimes {
+    /// Choosing the start (previous solution or start space), s.
     pub start_seconds: Real,
-    /// Wall time in the preconditioner (V-cycles or block Jacobi), s.
+    /// In the preconditioner (V-cycles or block Jacobi), s.
     pub precondition_seconds: Real,
-    /// Wall time in the products with the condensed stiffness of the outer iteration
-    /// (their inner pivot solves included), s.
+    /// In the products with the condensed stiffness of the outer iteration (their
+    /// inner pivot solves included), s.
     pub product_seconds: Real,
 }
 
@@ -573,9 +580,11 @@ impl IterativeSolver {
                 iterations: out.iterations,
                 inner_iterations: inner,
                 residual: out.residual,
-                start_seconds,
-                precondition_seconds,
-                product_seconds,
+                times: IterativeTimes {
+                    start_seconds,
+                    precondition_seconds,
+                    product_seconds,
+                },
             },
         ))
     }

@@ -135,7 +135,9 @@ mod static_solve;
 mod vector;
 
 pub use eigen::{largest_eigenvalue, CriticalTimeStep, EigenEstimate, LanczosOptions};
-pub use iterative::{IterativeOptions, IterativeReport, IterativeSolver, Preconditioner};
+pub use iterative::{
+    IterativeOptions, IterativeReport, IterativeSolver, IterativeTimes, Preconditioner,
+};
 pub use model::{AutomatonStresses, LinearModel, LinearPair, PairForces, Tangent};
 pub use sparse::{FactorKind, Factorization, SparseMatrix};
 pub use static_solve::{

@@ -1,7 +1,7 @@
 //! The linear static solve with prescribed displacements and loads.
 
 use super::csr::Csr;
-use super::iterative::{IterativeOptions, IterativeReport, IterativeSolver};
+use super::iterative::{IterativeOptions, IterativeSolver, IterativeTimes};
 use super::model::{ang_basis, AutomatonStresses, LinearModel, PairForces, Tangent};
 use super::sparse::{FactorKind, Factorization};
 use crate::error::{Error, Result};
@@ -80,8 +80,8 @@ pub struct SolveReport {
     pub reduce_seconds: Real,
     /// Solve time (with refinement and post-processing), s.
     pub solve_seconds: Real,
-    /// The iterative solve's split of its time (all zero for a direct solve).
-    pub iterative: IterativeReport,
+    /// Where the iterative solve's time went (all zero for a direct solve).
+    pub iterative_times: IterativeTimes,
 }
 
 /// Result of a static solve.
@@ -417,7 +417,7 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
                 }
             }
         }
-        let mut iterative = IterativeReport::default();
+        let mut iterative_times = IterativeTimes::default();
         let (y, residual, iterations, inner_iterations) = match &self.backend {
             Backend::Direct(fact, a_ff) => {
                 let (y, residual) = fact.solve_refined(a_ff, &rhs, 3);
@@ -443,7 +443,7 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
                 let bn = norm(&mut rhs.iter().copied());
                 let rn = norm(&mut rhs.iter().zip(&ay).map(|(b, a)| b - a));
                 let residual = if bn > 0.0 { rn / bn } else { 0.0 };
-                iterative = rep;
+                iterative_times = rep.times;
                 (y, residual, rep.iterations, rep.inner_iterations)
             }
         };
@@ -517,7 +517,7 @@ impl<'m, D: Dim> StaticProblem<'m, D> {
                 residual,
                 iterations,
                 inner_iterations,
-                iterative,
+                iterative_times,
                 assemble_seconds: self.assemble_seconds,
                 factor_seconds: self.factor_seconds,
                 reduce_seconds: self.reduce_seconds,
