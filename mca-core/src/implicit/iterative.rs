@@ -117,7 +117,6 @@ pub struct IterativeTimes {
 }
 
 /// A solve kept for the next one (equilibrated unknowns).
-#[derive(Clone)]
 struct Previous {
     /// Right-hand side.
     b: Vec<Real>,
@@ -450,11 +449,12 @@ impl IterativeSolver {
         let n_m = self.n_m;
         let np = self.a_pp.rows;
         let bs: Vec<Real> = b.iter().zip(&self.scale).map(|(b, s)| b * s).collect();
-        let prev = self.last.lock().map(|g| g.clone()).unwrap_or(None);
         // A right-hand side proportional to the previous one (the load steps of a
         // linear scene): the solution is the same multiple, with the same relative
-        // residual, and no product is needed.
-        if let Some(prev) = &prev {
+        // residual, and no product is needed. Otherwise the previous motion is the
+        // start (read under the lock, nothing else copied).
+        let mut prev_motion: Option<Vec<Real>> = None;
+        if let Some(prev) = self.last.lock().ok().as_deref().and_then(Option::as_ref) {
             if let Some(alpha) = multiple_of(&bs, &prev.b) {
                 let x = prev
                     .x
@@ -468,6 +468,7 @@ impl IterativeSolver {
                 };
                 return Ok((x, report));
             }
+            prev_motion = Some(prev.x[..n_m].to_vec());
         }
         let (bm, bp) = bs.split_at(n_m);
         let mut inner = 0;
@@ -486,7 +487,7 @@ impl IterativeSolver {
         let mut u = vec![0.0; n_m];
         // The start's residual rhs - S u, when known without a further product.
         let mut r0: Option<Vec<Real>> = None;
-        if let Some(prev) = prev.map(|p| p.x[..n_m].to_vec()) {
+        if let Some(prev) = prev_motion {
             let mut sp = vec![0.0; n_m];
             self.schur(&prev, &mut sp, &mut inner)?;
             let den = dot(&prev, &sp);
