@@ -255,54 +255,18 @@ impl Csr {
     /// The product `self * b` (Gustavson's row-by-row algorithm, rows in parallel
     /// chunks, each row's columns sorted).
     pub fn matmul(&self, b: &Csr) -> Csr {
-        self.product(b, None, false)
-    }
-
-    /// The product `self * b` of a product known to be symmetric (the Galerkin product
-    /// `P^T (A P)` of a symmetric `A`): only the upper triangle is summed (about half
-    /// the work), and the lower one is its mirror, so the result is exactly symmetric.
-    pub fn matmul_symmetric(&self, b: &Csr) -> Csr {
-        assert_eq!(
-            self.rows, b.cols,
-            "matmul_symmetric: the product is not square"
-        );
-        let upper = self.product(b, None, true);
-        // Row r of the result: the strictly lower part (row r of the transpose of the
-        // strictly upper part), then the upper part of row r.
-        let lower = upper.transpose();
-        let mut ptr = Vec::with_capacity(self.rows + 1);
-        ptr.push(0);
-        let mut idx = Vec::with_capacity(2 * upper.nnz());
-        let mut val = Vec::with_capacity(2 * upper.nnz());
-        for r in 0..self.rows {
-            for k in lower.ptr[r]..lower.ptr[r + 1] {
-                if (lower.idx[k] as usize) < r {
-                    idx.push(lower.idx[k]);
-                    val.push(lower.val[k]);
-                }
-            }
-            idx.extend_from_slice(&upper.idx[upper.ptr[r]..upper.ptr[r + 1]]);
-            val.extend_from_slice(&upper.val[upper.ptr[r]..upper.ptr[r + 1]]);
-            ptr.push(idx.len());
-        }
-        Csr {
-            rows: self.rows,
-            cols: b.cols,
-            ptr,
-            idx,
-            val,
-        }
+        self.product(b, None)
     }
 
     /// The smoothed prolongator `self - diag(w) a self` of a tentative prolongator
     /// `self`, in one pass (no stored product).
     pub fn smoothed(&self, a: &Csr, w: &[Real]) -> Csr {
-        a.product(self, Some((self, w)), false)
+        a.product(self, Some((self, w)))
     }
 
     /// `self * b`, or `c - diag(w) self * b` with `Some((c, w))` (`c` of the shape of
-    /// the product); with `upper`, only the entries on and above the diagonal.
-    fn product(&self, b: &Csr, minus: Option<(&Csr, &[Real])>, upper: bool) -> Csr {
+    /// the product).
+    fn product(&self, b: &Csr, minus: Option<(&Csr, &[Real])>) -> Csr {
         assert_eq!(self.cols, b.rows, "matmul: inner dimensions differ");
         let chunk = 1024;
         let parts: Vec<(Vec<usize>, Vec<u32>, Vec<Real>)> = (0..self.rows.div_ceil(chunk))
@@ -331,12 +295,7 @@ impl Csr {
                     };
                     for k in self.ptr[r]..self.ptr[r + 1] {
                         let (j, a) = (self.idx[k] as usize, f * self.val[k]);
-                        let mut first = b.ptr[j];
-                        if upper {
-                            first +=
-                                b.idx[first..b.ptr[j + 1]].partition_point(|&c| (c as usize) < r);
-                        }
-                        for l in first..b.ptr[j + 1] {
+                        for l in b.ptr[j]..b.ptr[j + 1] {
                             let c = b.idx[l] as usize;
                             if mark[c] != r {
                                 mark[c] = r;
@@ -385,91 +344,6 @@ impl Csr {
             col_ptr: self.ptr.clone(),
             row_idx: self.idx.iter().map(|&c| c as usize).collect(),
             values: self.val.clone(),
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A dense matrix in compressed rows (zeros dropped).
-    fn from_dense(rows: usize, cols: usize, v: &[Real]) -> Csr {
-        let mut ptr = vec![0];
-        let (mut idx, mut val) = (Vec::new(), Vec::new());
-        for r in 0..rows {
-            for c in 0..cols {
-                if v[r * cols + c] != 0.0 {
-                    idx.push(c as u32);
-                    val.push(v[r * cols + c]);
-                }
-            }
-            ptr.push(idx.len());
-        }
-        Csr {
-            rows,
-            cols,
-            ptr,
-            idx,
-            val,
-        }
-    }
-
-    fn to_dense(m: &Csr) -> Vec<Real> {
-        let mut d = vec![0.0; m.rows * m.cols];
-        for r in 0..m.rows {
-            for k in m.ptr[r]..m.ptr[r + 1] {
-                d[r * m.cols + m.idx[k] as usize] = m.val[k];
-            }
-        }
-        d
-    }
-
-    /// The symmetric Galerkin product equals the general one to round-off, is exactly
-    /// symmetric, and keeps every row's columns sorted.
-    #[test]
-    fn symmetric_galerkin_product_matches_the_general_one() {
-        let (n, nc) = (40, 9);
-        let mut s: u64 = 12345;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as Real / (1u64 << 53) as Real - 0.5
-        };
-        // Symmetric banded A, sparse P.
-        let mut a = vec![0.0; n * n];
-        for i in 0..n {
-            for j in i..n.min(i + 4) {
-                let v = if i == j { 4.0 + rnd() } else { rnd() };
-                a[i * n + j] = v;
-                a[j * n + i] = v;
-            }
-        }
-        let mut p = vec![0.0; n * nc];
-        for i in 0..n {
-            p[i * nc + (i * nc / n)] = 1.0 + rnd();
-            if i % 3 == 0 {
-                p[i * nc + ((i * nc / n) + 1) % nc] = rnd();
-            }
-        }
-        let (a, p) = (from_dense(n, n, &a), from_dense(n, nc, &p));
-        let r = p.transpose();
-        let ap = a.matmul(&p);
-        let general = to_dense(&r.matmul(&ap));
-        let sym = r.matmul_symmetric(&ap);
-        for row in 0..sym.rows {
-            let cols = &sym.idx[sym.ptr[row]..sym.ptr[row + 1]];
-            assert!(cols.windows(2).all(|w| w[0] < w[1]), "row {row} not sorted");
-        }
-        let d = to_dense(&sym);
-        let big = general.iter().fold(0.0 as Real, |m, v| m.max(v.abs()));
-        for i in 0..nc {
-            for j in 0..nc {
-                assert_eq!(d[i * nc + j].to_bits(), d[j * nc + i].to_bits());
-                let err = (d[i * nc + j] - general[i * nc + j]).abs();
-                assert!(err <= 1e-14 * big, "({i}, {j}): {err:.3e}");
-            }
         }
     }
 }

@@ -364,7 +364,7 @@ impl Amg {
             let p = pt.smoothed(&a, &w);
             drop(pt);
             let r = p.transpose();
-            let ac = r.matmul_symmetric(&a.matmul(&p));
+            let ac = r.matmul(&a.matmul(&p));
             let smoother = BlockJacobi::<f32>::new(&a, &node_ptr)?;
             let lambda = largest_eigenvalue(&a, |r, z| smoother.apply(r, z));
             sizes.push(ac.rows);
