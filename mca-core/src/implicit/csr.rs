@@ -1,10 +1,11 @@
-//! Compressed-sparse-row matrices for the iterative path: parallel products,
-//! transposes and sparse matrix products (the Galerkin products of the multigrid).
+//! Compressed-sparse-row matrices for the iterative path: parallel products and
+//! transposes (the multigrid's sparse matrix products are in `csr_blocks`).
 //!
 //! Products are deterministic: each output row is summed sequentially in the stored
 //! order, whatever the number of threads.
 
 use super::sparse::SparseMatrix;
+use super::vector::update2;
 use crate::math::Real;
 use rayon::prelude::*;
 
@@ -86,6 +87,39 @@ impl<V: Entry> Csr<V> {
             s += v.widen() * x[i as usize];
         }
         s
+    }
+
+    /// Row `r` of `A` times `x1` and `x2`, reading the row once (each in four partial
+    /// sums as [`Self::row_dot`], so each equals it).
+    #[inline]
+    fn row_dot_pair(&self, r: usize, x1: &[Real], x2: &[Real]) -> (Real, Real) {
+        let span = self.ptr[r]..self.ptr[r + 1];
+        let (val, idx) = (&self.val[span.clone()], &self.idx[span]);
+        let (mut a1, mut a2) = ([0.0; 4], [0.0; 4]);
+        let (vq, iq) = (val.chunks_exact(4), idx.chunks_exact(4));
+        let (vr, ir) = (vq.remainder(), iq.remainder());
+        for (v, i) in vq.zip(iq) {
+            for q in 0..4 {
+                let (a, c) = (v[q].widen(), i[q] as usize);
+                a1[q] += a * x1[c];
+                a2[q] += a * x2[c];
+            }
+        }
+        let mut s1 = (a1[0] + a1[1]) + (a1[2] + a1[3]);
+        let mut s2 = (a2[0] + a2[1]) + (a2[2] + a2[3]);
+        for (v, &i) in vr.iter().zip(ir) {
+            s1 += v.widen() * x1[i as usize];
+            s2 += v.widen() * x2[i as usize];
+        }
+        (s1, s2)
+    }
+
+    /// `y1 = A x1` and `y2 = A x2` in one pass over the matrix (rows in parallel): two
+    /// products for the memory traffic of one.
+    pub fn mul_pair(&self, x1: &[Real], x2: &[Real], y1: &mut [Real], y2: &mut [Real]) {
+        update2(&mut y1[..self.rows], &mut y2[..self.rows], |r, a, b| {
+            (*a, *b) = self.row_dot_pair(r, x1, x2);
+        });
     }
 
     /// `y[r] = f(r, y[r], (A x)[r])` for every row, rows in parallel.
@@ -247,90 +281,6 @@ impl Csr {
             rows: self.cols,
             cols: self.rows,
             ptr: count,
-            idx,
-            val,
-        }
-    }
-
-    /// The product `self * b` (Gustavson's row-by-row algorithm, rows in parallel
-    /// chunks, each row's columns sorted).
-    pub fn matmul(&self, b: &Csr) -> Csr {
-        self.product(b, None)
-    }
-
-    /// The smoothed prolongator `self - diag(w) a self` of a tentative prolongator
-    /// `self`, in one pass (no stored product).
-    pub fn smoothed(&self, a: &Csr, w: &[Real]) -> Csr {
-        a.product(self, Some((self, w)))
-    }
-
-    /// `self * b`, or `c - diag(w) self * b` with `Some((c, w))` (`c` of the shape of
-    /// the product).
-    fn product(&self, b: &Csr, minus: Option<(&Csr, &[Real])>) -> Csr {
-        assert_eq!(self.cols, b.rows, "matmul: inner dimensions differ");
-        let chunk = 1024;
-        let parts: Vec<(Vec<usize>, Vec<u32>, Vec<Real>)> = (0..self.rows.div_ceil(chunk))
-            .into_par_iter()
-            .map(|c| {
-                let (r0, r1) = (c * chunk, ((c + 1) * chunk).min(self.rows));
-                let mut mark = vec![usize::MAX; b.cols];
-                let mut acc = vec![0.0; b.cols];
-                let mut cols: Vec<usize> = Vec::new();
-                let mut len = Vec::with_capacity(r1 - r0);
-                let mut idx = Vec::new();
-                let mut val = Vec::new();
-                for r in r0..r1 {
-                    cols.clear();
-                    let f = match minus {
-                        Some((c, w)) => {
-                            for l in c.ptr[r]..c.ptr[r + 1] {
-                                let q = c.idx[l] as usize;
-                                mark[q] = r;
-                                acc[q] = c.val[l];
-                                cols.push(q);
-                            }
-                            -w[r]
-                        }
-                        None => 1.0,
-                    };
-                    for k in self.ptr[r]..self.ptr[r + 1] {
-                        let (j, a) = (self.idx[k] as usize, f * self.val[k]);
-                        for l in b.ptr[j]..b.ptr[j + 1] {
-                            let c = b.idx[l] as usize;
-                            if mark[c] != r {
-                                mark[c] = r;
-                                acc[c] = 0.0;
-                                cols.push(c);
-                            }
-                            acc[c] += a * b.val[l];
-                        }
-                    }
-                    cols.sort_unstable();
-                    for &c in &cols {
-                        idx.push(c as u32);
-                        val.push(acc[c]);
-                    }
-                    len.push(cols.len());
-                }
-                (len, idx, val)
-            })
-            .collect();
-        let mut ptr = Vec::with_capacity(self.rows + 1);
-        ptr.push(0);
-        let total: usize = parts.iter().map(|p| p.1.len()).sum();
-        let mut idx = Vec::with_capacity(total);
-        let mut val = Vec::with_capacity(total);
-        for (len, i, v) in parts {
-            for l in len {
-                ptr.push(ptr.last().unwrap() + l);
-            }
-            idx.extend(i);
-            val.extend(v);
-        }
-        Csr {
-            rows: self.rows,
-            cols: b.cols,
-            ptr,
             idx,
             val,
         }

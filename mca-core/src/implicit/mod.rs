@@ -123,6 +123,7 @@
 
 mod assembly;
 mod csr;
+mod csr_blocks;
 mod eigen;
 pub mod iterative;
 mod model;

@@ -11,7 +11,8 @@
 //!   modes (3 translations + 3 rotations in 3D, 2 + 1 in 2D).
 //! * **Smoothed prolongator** `P = (I - omega D^-1 A) P_tent`, `omega = 4 / (3 lambda)`,
 //!   `lambda` the largest eigenvalue of `D^-1 A` (`D` the diagonal); coarse matrix
-//!   `P^T A P`.
+//!   `P^T A P`. The prolongators and the products `A P`, `P^T (A P)` are held in rows
+//!   of column-block segments (`csr_blocks`), a coarse node's columns at a time.
 //! * **Smoother**: Chebyshev polynomial of degree [`CHEB_DEGREE`] in `B^-1 A`, `B` the
 //!   block diagonal (node blocks), on `[lambda / CHEB_RATIO, 1.1 lambda]`; the same
 //!   polynomial before and after the coarse correction, so the V-cycle is symmetric
@@ -23,6 +24,7 @@
 //!   precision. At 1e5 FCC automata the iterations to `1e-10` are the same (26).
 
 use super::csr::Csr;
+use super::csr_blocks::BlockRows;
 use super::precond_jacobi::BlockJacobi;
 use super::sparse::{FactorKind, Factorization};
 use super::vector::{dot, update};
@@ -48,7 +50,8 @@ const NODE_CHUNK: usize = 1024;
 /// preconditioner, and its products read a third fewer bytes (the outer iteration's
 /// operator stays in double precision, so the answer's accuracy is unchanged).
 struct Level {
-    /// The level's matrix.
+    /// The level's matrix (scalar rows: its node blocks are sparse at the finest
+    /// level, where the lattice directions leave exact zeros).
     a: Csr<f32>,
     smoother: BlockJacobi<f32>,
     /// Largest eigenvalue of `B^-1 A` (block-diagonal `B`), estimated.
@@ -100,22 +103,31 @@ fn start_vector(n: usize) -> Vec<Real> {
         .collect()
 }
 
-/// Largest eigenvalue of `M^-1 A` by power iteration (`m(r, z)`: `z = M^-1 r`).
-fn largest_eigenvalue(a: &Csr, mut m: impl FnMut(&[Real], &mut [Real])) -> Real {
+/// Largest eigenvalues of `M1^-1 A` and `M2^-1 A` by power iteration, both iterations
+/// sharing each pass over `A` (`m1(r, z)`: `z = M1^-1 r`).
+fn largest_eigenvalues(
+    a: &Csr<f32>,
+    m1: impl Fn(&[Real], &mut [Real]),
+    m2: impl Fn(&[Real], &mut [Real]),
+) -> [Real; 2] {
     let n = a.rows;
-    let mut x = start_vector(n);
-    let mut y = vec![0.0; n];
-    let mut z = vec![0.0; n];
-    let mut lambda = 0.0;
+    let mut x = [start_vector(n), start_vector(n)];
+    let [mut y1, mut y2] = [vec![0.0; n], vec![0.0; n]];
+    let mut z = [vec![0.0; n], vec![0.0; n]];
+    let mut lambda = [0.0; 2];
     for _ in 0..POWER_STEPS {
-        let xn = dot(&x, &x).sqrt();
-        if xn == 0.0 {
-            break;
+        for xk in &mut x {
+            let xn = dot(xk, xk).sqrt();
+            if xn > 0.0 {
+                update(xk, |_, v| *v /= xn);
+            }
         }
-        update(&mut x, |_, v| *v /= xn);
-        a.mul(&x, &mut y);
-        m(&y, &mut z);
-        lambda = dot(&z, &z).sqrt();
+        a.mul_pair(&x[0], &x[1], &mut y1, &mut y2);
+        m1(&y1, &mut z[0]);
+        m2(&y2, &mut z[1]);
+        for (l, zk) in lambda.iter_mut().zip(&z) {
+            *l = dot(zk, zk).sqrt();
+        }
         std::mem::swap(&mut x, &mut z);
     }
     lambda
@@ -215,16 +227,16 @@ fn aggregate(a: &Csr, node_ptr: &[usize], node_of: &[usize]) -> (Vec<usize>, usi
     (agg, count)
 }
 
-/// Tentative prolongator of the aggregates and the coarse near-nullspace; returns
-/// `(P_tent, coarse node_ptr, coarse nullspace)`. Aggregates are orthonormalised in
-/// parallel.
+/// Tentative prolongator of the aggregates (one column block per aggregate) and the
+/// coarse near-nullspace; returns `(P_tent, coarse node_ptr, coarse nullspace)`.
+/// Aggregates are orthonormalised in parallel.
 fn tentative(
     node_ptr: &[usize],
     agg: &[usize],
     n_agg: usize,
     null: &[Real],
     modes: usize,
-) -> (Csr, Vec<usize>, Vec<Real>) {
+) -> (BlockRows, Vec<Real>) {
     let n = *node_ptr.last().unwrap();
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); n_agg];
     for (b, &g) in agg.iter().enumerate() {
@@ -238,47 +250,41 @@ fn tentative(
     let mut cptr = Vec::with_capacity(n_agg + 1);
     cptr.push(0usize);
     let mut cnull = Vec::new();
-    // Each fine unknown lies in one aggregate: row d holds that aggregate's columns.
-    let mut count = vec![0usize; n];
     for g in &bases {
-        for (k, &d) in g.dofs.iter().enumerate() {
-            count[d] = g.q.iter().filter(|ql| ql[k] != 0.0).count();
-        }
         for rc in &g.rcoef {
             cnull.extend_from_slice(rc);
         }
         cptr.push(cptr.last().unwrap() + g.q.len());
     }
-    let mut ptr = Vec::with_capacity(n + 1);
-    ptr.push(0usize);
-    for c in count {
-        ptr.push(ptr.last().unwrap() + c);
+    // Each fine unknown lies in one aggregate: row d is that aggregate's segment.
+    let mut vptr = vec![0usize; n + 1];
+    for g in &bases {
+        for &d in &g.dofs {
+            vptr[d + 1] = g.q.len();
+        }
     }
-    let nnz = *ptr.last().unwrap();
-    let mut idx = vec![0u32; nnz];
-    let mut val = vec![0.0; nnz];
-    for (g, base) in bases.iter().zip(&cptr) {
+    for d in 0..n {
+        vptr[d + 1] += vptr[d];
+    }
+    let mut blk = vec![0u32; n];
+    let mut val = vec![0.0; vptr[n]];
+    for (j, g) in bases.iter().enumerate() {
         for (k, &d) in g.dofs.iter().enumerate() {
-            let mut w = ptr[d];
+            blk[d] = j as u32;
             for (l, ql) in g.q.iter().enumerate() {
-                if ql[k] != 0.0 {
-                    idx[w] = (base + l) as u32;
-                    val[w] = ql[k];
-                    w += 1;
-                }
+                val[vptr[d] + l] = ql[k];
             }
         }
     }
-    let nc = *cptr.last().unwrap();
     (
-        Csr {
+        BlockRows {
             rows: n,
-            cols: nc,
-            ptr,
-            idx,
+            col_start: cptr,
+            ptr: (0..=n).collect(),
+            blk,
+            vptr,
             val,
         },
-        cptr,
         cnull,
     )
 }
@@ -348,36 +354,39 @@ impl Amg {
                 }
             }
             let (agg, n_agg) = aggregate(&a, &node_ptr, &node_of);
-            let (pt, cptr, cnull) = tentative(&node_ptr, &agg, n_agg, &null, modes);
-            if pt.cols * 10 > a.rows * 8 {
+            let (pt, cnull) = tentative(&node_ptr, &agg, n_agg, &null, modes);
+            if pt.cols() * 10 > a.rows * 8 {
                 break; // coarsening stalled
             }
-            let diag = a.diagonal();
-            let dinv: Vec<Real> = diag.iter().map(|d| 1.0 / d).collect();
-            let lam_d = largest_eigenvalue(&a, |r, z| {
-                z.iter_mut()
-                    .zip(r.iter().zip(&dinv))
-                    .for_each(|(z, (r, d))| *z = r * d)
-            });
+            // Eigenvalue estimates from the single-precision copy the cycle uses.
+            let single = a.to_single();
+            let dinv: Vec<Real> = a.diagonal().iter().map(|d| 1.0 / d).collect();
+            let smoother = BlockJacobi::<f32>::new(&a, &node_ptr)?;
+            let [lam_d, lambda] = largest_eigenvalues(
+                &single,
+                |r, z| update(z, |i, z| *z = r[i] * dinv[i]),
+                |r, z| smoother.apply(r, z),
+            );
             let omega = 4.0 / (3.0 * lam_d);
             let w: Vec<Real> = dinv.iter().map(|d| omega * d).collect();
-            let p = pt.smoothed(&a, &w);
+            let pb = a.mul_blocks(&pt, Some((&pt, &w)));
             drop(pt);
+            let ap = a.mul_blocks(&pb, None);
+            let p = pb.to_csr();
             let r = p.transpose();
-            let ac = r.matmul(&a.matmul(&p));
-            let smoother = BlockJacobi::<f32>::new(&a, &node_ptr)?;
-            let lambda = largest_eigenvalue(&a, |r, z| smoother.apply(r, z));
+            let ac = r.mul_blocks(&ap, None).to_csr();
+            drop(ap);
             sizes.push(ac.rows);
             nonzeros.push(ac.nnz());
             levels.push(Level {
-                a: a.to_single(),
+                a: single,
                 smoother,
                 lambda,
                 p: p.to_single(),
                 r: r.to_single(),
             });
+            node_ptr = pb.col_start;
             a = Arc::new(ac);
-            node_ptr = cptr;
             null = cnull;
         }
         let coarse = Factorization::new(&a.to_sparse(), FactorKind::Ldlt)?;
