@@ -4,11 +4,11 @@
 //! Every row of the augmented matrix belongs to one automaton (its motion components
 //! and its pivot), and its entries come from that automaton's pairs only, so each
 //! automaton's rows are summed by one task from its own pairs: no triplet list, no
-//! sort, no shared writes. One pass over the automata: each chunk of automata writes
-//! its motion rows and its pivot rows into buffers of its own (the pattern depends on
-//! which couplings are exactly zero, so it is only known once summed), which are then
-//! joined in order. Each row is summed sequentially in the automaton's incidence order,
-//! so the matrix is the same for any number of threads.
+//! sort, no shared writes. Two passes over the automata: the first counts the entries
+//! of every row (the pattern depends on which couplings are exactly zero), the second
+//! writes them into the slices the counts reserve. Each row is summed sequentially in
+//! the automaton's incidence order, so the matrix is the same for any number of
+//! threads.
 
 use super::model::{LinearModel, Tangent};
 use super::sparse::SparseMatrix;
@@ -49,14 +49,6 @@ impl Local {
         self.val[e] += v;
         self.present[e] = true;
     }
-}
-
-/// Rows summed by one task: entries per row, their columns and values.
-#[derive(Default)]
-struct Rows {
-    len: Vec<usize>,
-    idx: Vec<usize>,
-    val: Vec<Real>,
 }
 
 impl<D: Dim> LinearModel<D> {
@@ -162,61 +154,111 @@ impl<D: Dim> LinearModel<D> {
         let nm = self.n_motion();
         let n = self.len();
         let (slot, np) = self.pivot_slots();
-        // Each chunk of automata sums its rows once, into its own motion and pivot rows.
-        let mut parts: Vec<[Rows; 2]> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
+        // Pass 1: entries per motion row, and per pivot row (0 without a pivot).
+        let mut motion_len = vec![0usize; nm];
+        let mut pivot_len = vec![0usize; n];
+        motion_len
+            .par_chunks_mut(CHUNK * nd)
+            .zip(pivot_len.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (ml, pl))| {
                 let mut loc = Local::new();
-                let mut rows = [Rows::default(), Rows::default()];
-                for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                for (q, plen) in pl.iter_mut().enumerate() {
+                    let a = c * CHUNK + q;
                     self.local_rows(a, &slot, &mut loc);
-                    let nn = loc.nodes.len();
-                    let global = |lc: usize| {
-                        if lc < nn * nd {
-                            loc.nodes[lc / nd] * nd + lc % nd
-                        } else {
-                            let q = loc.pivot_col.iter().position(|&p| p == lc).unwrap_or(0);
-                            nm + slot[loc.nodes[q]] as usize
-                        }
-                    };
                     for r in 0..=nd {
-                        if r == nd && slot[a] == u32::MAX {
-                            continue;
+                        let cnt = loc.present[r * loc.cols..(r + 1) * loc.cols]
+                            .iter()
+                            .filter(|&&x| x)
+                            .count();
+                        if r < nd {
+                            ml[q * nd + r] = cnt;
+                        } else if slot[a] != u32::MAX {
+                            *plen = cnt;
                         }
-                        let out = &mut rows[usize::from(r == nd)];
-                        let start = out.idx.len();
-                        for lc in 0..loc.cols {
-                            let e = r * loc.cols + lc;
-                            if loc.present[e] {
-                                out.idx.push(global(lc));
-                                out.val.push(loc.val[e]);
-                            }
-                        }
-                        out.len.push(out.idx.len() - start);
                     }
                 }
-                rows
-            })
-            .collect();
-        // Motion rows of every chunk in order, then the pivot rows.
+            });
         let mut ptr = Vec::with_capacity(nm + np + 1);
         ptr.push(0usize);
-        for kind in 0..2 {
-            for part in &parts {
-                for &l in &part[kind].len {
-                    ptr.push(ptr.last().unwrap() + l);
+        for &l in &motion_len {
+            ptr.push(ptr.last().unwrap() + l);
+        }
+        for a in 0..n {
+            if slot[a] != u32::MAX {
+                ptr.push(ptr.last().unwrap() + pivot_len[a]);
+            }
+        }
+        drop(motion_len);
+        drop(pivot_len);
+        let nnz = *ptr.last().unwrap();
+        let mut idx = vec![0usize; nnz];
+        let mut val = vec![0.0; nnz];
+        // Pass 2: each chunk of automata writes its motion rows and its pivot rows.
+        let chunks = n.div_ceil(CHUNK);
+        let mut pivots_before = Vec::with_capacity(chunks + 1);
+        let mut count = 0usize;
+        for a in 0..n {
+            if a % CHUNK == 0 {
+                pivots_before.push(count);
+            }
+            if slot[a] != u32::MAX {
+                count += 1;
+            }
+        }
+        pivots_before.push(count);
+        let (mut idx_m, mut idx_p) = idx.split_at_mut(ptr[nm]);
+        let (mut val_m, mut val_p) = val.split_at_mut(ptr[nm]);
+        let mut parts = Vec::with_capacity(chunks);
+        for c in 0..chunks {
+            let (a0, a1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+            let mlen = ptr[a1 * nd] - ptr[a0 * nd];
+            let plen = ptr[nm + pivots_before[c + 1]] - ptr[nm + pivots_before[c]];
+            let (im, rest) = std::mem::take(&mut idx_m).split_at_mut(mlen);
+            idx_m = rest;
+            let (vm, rest) = std::mem::take(&mut val_m).split_at_mut(mlen);
+            val_m = rest;
+            let (ip, rest) = std::mem::take(&mut idx_p).split_at_mut(plen);
+            idx_p = rest;
+            let (vp, rest) = std::mem::take(&mut val_p).split_at_mut(plen);
+            val_p = rest;
+            parts.push((c, im, vm, ip, vp));
+        }
+        parts.into_par_iter().for_each(|(c, im, vm, ip, vp)| {
+            let mut loc = Local::new();
+            let (a0, a1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+            let (mut wm, mut wp) = (0usize, 0usize);
+            for a in a0..a1 {
+                self.local_rows(a, &slot, &mut loc);
+                let nn = loc.nodes.len();
+                let global = |lc: usize| {
+                    if lc < nn * nd {
+                        loc.nodes[lc / nd] * nd + lc % nd
+                    } else {
+                        let q = loc.pivot_col.iter().position(|&p| p == lc).unwrap_or(0);
+                        nm + slot[loc.nodes[q]] as usize
+                    }
+                };
+                for r in 0..=nd {
+                    if r == nd && slot[a] == u32::MAX {
+                        continue;
+                    }
+                    let (ix, vx, w) = if r < nd {
+                        (&mut *im, &mut *vm, &mut wm)
+                    } else {
+                        (&mut *ip, &mut *vp, &mut wp)
+                    };
+                    for lc in 0..loc.cols {
+                        let e = r * loc.cols + lc;
+                        if loc.present[e] {
+                            ix[*w] = global(lc);
+                            vx[*w] = loc.val[e];
+                            *w += 1;
+                        }
+                    }
                 }
             }
-        }
-        let nnz = *ptr.last().unwrap();
-        let (mut idx, mut val) = (Vec::with_capacity(nnz), Vec::with_capacity(nnz));
-        for kind in 0..2 {
-            for part in &mut parts {
-                let rows = std::mem::take(&mut part[kind]);
-                idx.extend_from_slice(&rows.idx);
-                val.extend_from_slice(&rows.val);
-            }
-        }
+        });
         Tangent {
             matrix: SparseMatrix {
                 n: nm + np,

@@ -106,7 +106,7 @@ fn start_vector(n: usize) -> Vec<Real> {
 /// Largest eigenvalues of `M1^-1 A` and `M2^-1 A` by power iteration, both iterations
 /// sharing each pass over `A` (`m1(r, z)`: `z = M1^-1 r`).
 fn largest_eigenvalues(
-    a: &Csr<f32>,
+    a: &Csr,
     m1: impl Fn(&[Real], &mut [Real]),
     m2: impl Fn(&[Real], &mut [Real]),
 ) -> [Real; 2] {
@@ -358,34 +358,34 @@ impl Amg {
             if pt.cols() * 10 > a.rows * 8 {
                 break; // coarsening stalled
             }
-            // Eigenvalue estimates from the single-precision copy the cycle uses.
-            let single = a.to_single();
             let dinv: Vec<Real> = a.diagonal().iter().map(|d| 1.0 / d).collect();
             let smoother = BlockJacobi::<f32>::new(&a, &node_ptr)?;
             let [lam_d, lambda] = largest_eigenvalues(
-                &single,
+                &a,
                 |r, z| update(z, |i, z| *z = r[i] * dinv[i]),
                 |r, z| smoother.apply(r, z),
             );
             let omega = 4.0 / (3.0 * lam_d);
             let w: Vec<Real> = dinv.iter().map(|d| omega * d).collect();
-            let pb = a.mul_blocks(&pt, Some((&pt, &w)));
+            let mut pb = a.mul_blocks(&pt, Some((&pt, &w)));
             drop(pt);
             let ap = a.mul_blocks(&pb, None);
             let p = pb.to_csr();
+            let cptr = std::mem::take(&mut pb.col_start);
+            drop(pb);
             let r = p.transpose();
             let ac = r.mul_blocks(&ap, None).to_csr();
             drop(ap);
             sizes.push(ac.rows);
             nonzeros.push(ac.nnz());
             levels.push(Level {
-                a: single,
+                a: a.to_single(),
                 smoother,
                 lambda,
                 p: p.to_single(),
                 r: r.to_single(),
             });
-            node_ptr = pb.col_start;
+            node_ptr = cptr;
             a = Arc::new(ac);
             null = cnull;
         }
