@@ -67,58 +67,39 @@ impl<V: Entry> Csr<V> {
         self.val.len()
     }
 
-    /// Row `r` of `A` times `x`, in four partial sums (a single running sum waits for
-    /// each addition to finish: four let the products of a row overlap), added in a
-    /// fixed order.
+    /// Row `r` of `A` times each of the `K` vectors `xs`, reading the row once; each in
+    /// four partial sums (a single running sum waits for each addition to finish: four
+    /// let the products of a row overlap), added in a fixed order, so a product's value
+    /// does not depend on `K`.
     #[inline]
-    fn row_dot(&self, r: usize, x: &[Real]) -> Real {
+    fn row_dots<const K: usize>(&self, r: usize, xs: [&[Real]; K]) -> [Real; K] {
         let span = self.ptr[r]..self.ptr[r + 1];
         let (val, idx) = (&self.val[span.clone()], &self.idx[span]);
-        let mut acc = [0.0; 4];
-        let (vq, iq) = (val.chunks_exact(4), idx.chunks_exact(4));
-        let (vr, ir) = (vq.remainder(), iq.remainder());
-        for (v, i) in vq.zip(iq) {
-            for q in 0..4 {
-                acc[q] += v[q].widen() * x[i[q] as usize];
-            }
-        }
-        let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-        for (v, &i) in vr.iter().zip(ir) {
-            s += v.widen() * x[i as usize];
-        }
-        s
-    }
-
-    /// Row `r` of `A` times `x1` and `x2`, reading the row once (each in four partial
-    /// sums as [`Self::row_dot`], so each equals it).
-    #[inline]
-    fn row_dot_pair(&self, r: usize, x1: &[Real], x2: &[Real]) -> (Real, Real) {
-        let span = self.ptr[r]..self.ptr[r + 1];
-        let (val, idx) = (&self.val[span.clone()], &self.idx[span]);
-        let (mut a1, mut a2) = ([0.0; 4], [0.0; 4]);
+        let mut acc = [[0.0; 4]; K];
         let (vq, iq) = (val.chunks_exact(4), idx.chunks_exact(4));
         let (vr, ir) = (vq.remainder(), iq.remainder());
         for (v, i) in vq.zip(iq) {
             for q in 0..4 {
                 let (a, c) = (v[q].widen(), i[q] as usize);
-                a1[q] += a * x1[c];
-                a2[q] += a * x2[c];
+                for (acc, x) in acc.iter_mut().zip(&xs) {
+                    acc[q] += a * x[c];
+                }
             }
         }
-        let mut s1 = (a1[0] + a1[1]) + (a1[2] + a1[3]);
-        let mut s2 = (a2[0] + a2[1]) + (a2[2] + a2[3]);
+        let mut s = acc.map(|a| (a[0] + a[1]) + (a[2] + a[3]));
         for (v, &i) in vr.iter().zip(ir) {
-            s1 += v.widen() * x1[i as usize];
-            s2 += v.widen() * x2[i as usize];
+            for (s, x) in s.iter_mut().zip(&xs) {
+                *s += v.widen() * x[i as usize];
+            }
         }
-        (s1, s2)
+        s
     }
 
     /// `y1 = A x1` and `y2 = A x2` in one pass over the matrix (rows in parallel): two
     /// products for the memory traffic of one.
     pub fn mul_pair(&self, x1: &[Real], x2: &[Real], y1: &mut [Real], y2: &mut [Real]) {
         update2(&mut y1[..self.rows], &mut y2[..self.rows], |r, a, b| {
-            (*a, *b) = self.row_dot_pair(r, x1, x2);
+            [*a, *b] = self.row_dots(r, [x1, x2]);
         });
     }
 
@@ -131,7 +112,7 @@ impl<V: Entry> Csr<V> {
                 let r0 = c * ROW_CHUNK;
                 for (q, v) in out.iter_mut().enumerate() {
                     let r = r0 + q;
-                    *v = f(r, *v, self.row_dot(r, x));
+                    *v = f(r, *v, self.row_dots(r, [x])[0]);
                 }
             });
     }
