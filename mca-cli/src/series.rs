@@ -90,7 +90,7 @@ pub fn row<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         out.push(p.get(k));
     }
     out.push(s.last_sweeps as Real);
-    let vm = s.automata.stress[..s.automata.owned]
+    let vm = s.stresses()[..s.automata.owned]
         .iter()
         .map(|t| t.von_mises())
         .fold(0.0, Real::max);

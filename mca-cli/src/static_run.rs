@@ -174,9 +174,6 @@ fn fill<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         }
         a.force[i] = f;
         a.torque[i] = t;
-        a.stress[i] = sol.stresses.stress[i];
-        a.skew[i] = sol.stresses.skew[i];
-        a.pivot[i] = sol.stresses.pivot[i];
     }
     for l in loads {
         let share = 1.0 / l.group.len() as Real;
@@ -207,6 +204,11 @@ fn fill<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
     s.step = step;
     s.time = time;
     s.last_sweeps = 0;
+    s.set_stresses(
+        &sol.stresses.stress,
+        &sol.stresses.skew,
+        &sol.stresses.pivot,
+    );
 }
 
 /// The linearised model of an elastic scene (plastic scenes are refused).

@@ -97,7 +97,7 @@ fn worst_excess_with<D: Dim>(
                 st,
             )
             .unwrap();
-            let vm = s.automata.stress[a].von_mises();
+            let vm = s.stress_of(a).von_mises();
             worst = worst.max((vm - sy) / sy);
             eps_p = eps_p.max(st.eps_p);
         }

@@ -79,9 +79,10 @@ impl Frame {
         f.pos = a.pos[..n].iter().map(to3).collect();
         f.displacement = (0..n).map(|i| to3(&(a.pos[i] - a.ref_pos[i]))).collect();
         f.velocity = a.vel[..n].iter().map(to3).collect();
-        f.stress = a.stress[..n].iter().map(|s| s.to_sym3().c).collect();
-        f.mean_stress = a.stress[..n].iter().map(|s| s.mean()).collect();
-        f.von_mises = a.stress[..n].iter().map(|s| s.von_mises()).collect();
+        let stress = solver.stresses();
+        f.stress = stress[..n].iter().map(|s| s.to_sym3().c).collect();
+        f.mean_stress = stress[..n].iter().map(|s| s.mean()).collect();
+        f.von_mises = stress[..n].iter().map(|s| s.von_mises()).collect();
         f.plastic_strain = a.state[..n].iter().map(R::plastic_strain).collect();
         f.damage = a.broken[..n].to_vec();
         f.material = a.material[..n].to_vec();

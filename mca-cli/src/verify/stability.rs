@@ -403,9 +403,7 @@ fn rotation(quick: bool, out: &mut Vec<Line>) -> Result<()> {
         s.advance()?;
     }
     let two_g = 2.0 * m.shear();
-    let worst = (0..n)
-        .map(|i| s.automata.stress[i].norm())
-        .fold(0.0, Real::max);
+    let worst = (0..n).map(|i| s.stress_of(i).norm()).fold(0.0, Real::max);
     // Each pair's specific forces grow by at most the chord error of the driven
     // positions, (theta - 2 sin(theta / 2)) 2G a step; the average stress weighs them
     // with S q0 / Omega, which sums to 3, so |sigma|_F <= 3 max |f|.

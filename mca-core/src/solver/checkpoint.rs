@@ -290,9 +290,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         w.f64s("automata.inertia", 1, a.inertia.clone());
         w.f64s("automata.volume", 1, a.volume.clone());
         w.put("automata.material", 1, ColumnData::U16(a.material.clone()));
-        w.f64s("automata.stress", 6, flat_sym(&a.stress));
-        w.vectors("automata.skew", &a.skew);
-        w.f64s("automata.pivot", 1, a.pivot.clone());
+        w.f64s("automata.stress", 6, flat_sym(&self.stresses()));
+        w.vectors("automata.skew", &self.skews());
+        w.f64s("automata.pivot", 1, self.pivots().into_owned());
         w.f64s("automata.dpivot", 1, a.dpivot.clone());
         w.f64s("automata.sigma_zz", 1, a.sigma_zz.clone());
         w.f64s("automata.return_factor", 1, a.return_factor.clone());
@@ -589,6 +589,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.time = time;
         self.step = step;
         self.last_sweeps = last_sweeps;
+        self.stress_current = true;
         self.energy = Energy {
             pair_work: energy[0],
             damping: energy[1],

@@ -27,6 +27,7 @@ mod plastic_split;
 pub mod rigid;
 mod stability;
 mod state;
+mod stress_field;
 mod switch;
 mod timers;
 mod update;
@@ -109,6 +110,9 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     consts: Vec<SplitConstants>,
     pivot_work: mean_stress::PivotWork,
     plastic_work: plastic::PlasticWork<D, R::State>,
+    // Whether `automata.stress`, `skew` and `pivot` belong to the last step (see
+    // `stress_field`).
+    stress_current: bool,
     // Per-chunk partial sums of the parallel passes (scratch, kept between steps).
     chunk_sums: Vec<Real>,
     // Per-chunk damping and external work of the second half kick (scratch).
@@ -230,6 +234,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             consts,
             pivot_work: mean_stress::PivotWork::new(n),
             plastic_work,
+            stress_current: true,
             chunk_sums: Vec::new(),
             chunk_pairs: Vec::new(),
             prescribed: vec![[0; 3]; n],
@@ -378,11 +383,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             // Contacts and switches changed pair forces after the stress gather.
             stress_final = false;
         }
-        if stress_final {
+        if stress_final || Self::STRESS_ON_DEMAND {
             self.gather_forces();
         } else {
             self.gather();
         }
+        self.stress_current = !Self::STRESS_ON_DEMAND;
         if !self.rigid.is_empty() {
             self.rigid_contacts();
         }
@@ -500,7 +506,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mut s = D::Sym::default();
         let mut v = 0.0;
         for &g in group {
-            s += a.stress[g as usize] * a.volume[g as usize];
+            s += self.stress_of(g as usize) * a.volume[g as usize];
             v += a.volume[g as usize];
         }
         s * (1.0 / v)

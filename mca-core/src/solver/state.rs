@@ -34,11 +34,13 @@ pub struct Automata<D: Dim, St> {
     /// Material ids.
     pub material: Vec<u16>,
     /// Symmetrised average stress (formulation 5.1), Pa; `zz` is `sigma_zz` in 2D.
-    pub stress: Vec<D::Sym>,
+    /// Read it through [`Solver::stresses`](super::Solver::stresses): elastic scenes
+    /// without switching gather it on demand only.
+    pub(crate) stress: Vec<D::Sym>,
     /// Axial vector of the skew part of the average stress, Pa (diagnostic, 5.2).
-    pub skew: Vec<D::AngVector>,
+    pub(crate) skew: Vec<D::AngVector>,
     /// Pivot mean stress `p` at the end of the last step, Pa.
-    pub pivot: Vec<Real>,
+    pub(crate) pivot: Vec<Real>,
     /// Pivot increment of the last step, Pa.
     pub dpivot: Vec<Real>,
     /// Out-of-plane normal stress of plane strain (PE-3), Pa.

@@ -109,7 +109,7 @@ fn check_interior<D: Dim>(s: &Solver<D, Elastic>, expect: &Sym3Expect, full: usi
         if !deep {
             continue;
         }
-        let t = s.automata.stress[a].to_sym3();
+        let t = s.stress_of(a).to_sym3();
         for r in 0..3 {
             for c in 0..3 {
                 worst = worst.max((t.get(r, c) - expect[r][c]).abs() / scale);
@@ -207,7 +207,7 @@ fn converged_pivot_approaches_continuum_inside() {
         let s = affine_step(&cubic(n, 1e-3, || 0.0), StressMode::ThreeD, &l, 1.0, scheme);
         let c = n / 2;
         let centre = (c * n + c) * n + c;
-        let t = s.automata.stress[centre].to_sym3();
+        let t = s.stress_of(centre).to_sym3();
         let scale = expect
             .iter()
             .flatten()
@@ -222,4 +222,38 @@ fn converged_pivot_approaches_continuum_inside() {
     }
     assert!(errs[1] < 1e-3, "{errs:?}");
     assert!(errs[2] < errs[1] && errs[1] < errs[0], "{errs:?}");
+}
+
+/// An elastic scene without switching leaves the stresses ungathered in its step; the
+/// on-demand ones are bit for bit what the step's gather stores, and a non-finite force
+/// is still caught by the finite check.
+#[test]
+fn stresses_on_demand_equal_the_gathered_ones() {
+    let l = general_l();
+    let mut s = affine_step(
+        &cubic(7, 1e-3, || 0.0),
+        StressMode::ThreeD,
+        &l,
+        1.0,
+        MeanStressScheme::default(),
+    );
+    assert!(!s.stress_current);
+    let (stress, skew, pivot) = (
+        s.stresses().into_owned(),
+        s.skews().into_owned(),
+        s.pivots().into_owned(),
+    );
+    let single: Vec<_> = (0..s.automata.len()).map(|a| s.stress_of(a)).collect();
+    s.gather_stress();
+    let a = &s.automata;
+    assert!(a.stress.iter().any(|t| t.norm() > 1e4), "the step strains the block");
+    assert_eq!(stress, a.stress);
+    assert_eq!(single, a.stress);
+    assert_eq!(skew, a.skew);
+    assert_eq!(pivot, a.pivot);
+    s.automata.force[3].x = Real::NAN;
+    match s.check_finite() {
+        Err(Error::NonFinite { automaton: 3, quantity: "force", .. }) => {}
+        other => panic!("expected a non-finite force at automaton 3, got {other:?}"),
+    }
 }

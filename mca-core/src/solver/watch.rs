@@ -3,7 +3,7 @@
 //! with an error that names the step, the automaton and the likely cause.
 //!
 //! * **Non-finite values**: the first automaton with a NaN or infinite position,
-//!   velocity, spin or stress.
+//!   velocity, spin, stress or force.
 //! * **Energy growth**: `K + |W|` (kinetic energy plus pair work, J) may not exceed
 //!   `energy_growth` times the energy available to the run, `K_0 + |W_0| + |W_ext -
 //!   W_ext,0|` (the state when the watch started plus the work of the prescribed
@@ -150,7 +150,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 
     /// Returns an error naming the first automaton with a non-finite position,
-    /// velocity, spin or stress.
+    /// velocity, spin, stress or force.
     pub fn check_finite(&self) -> Result<()> {
         let a = &self.automata;
         for i in 0..a.owned {
@@ -160,8 +160,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 "velocity"
             } else if !a.angvel[i].is_finite() {
                 "angular velocity"
-            } else if !a.stress[i].is_finite() {
+            } else if self.stress_current && !a.stress[i].is_finite() {
                 "stress"
+            } else if !a.force[i].is_finite() {
+                "force"
             } else {
                 continue;
             };

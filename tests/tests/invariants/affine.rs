@@ -104,7 +104,7 @@ fn deviation<D: Setup, R: ResponseFunction<D>, Sw: SwitchingCriterion<D>>(
         .fold(0.0, Real::max);
     let (mut es, mut ef): (Real, Real) = (0.0, 0.0);
     for i in (0..s.automata.owned).filter(|&i| flag[i]) {
-        let t = s.automata.stress[i].to_sym3();
+        let t = s.stress_of(i).to_sym3();
         for a in 0..3 {
             for b in 0..3 {
                 es = es.max((t.get(a, b) - expect[a][b]).abs() / scale);

@@ -92,8 +92,8 @@ fn check_permutation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
         dx = dx.max((a.automata.pos[i] - b.automata.pos[k]).norm());
         vmax = vmax.max(a.automata.vel[i].norm());
         dv = dv.max((a.automata.vel[i] - b.automata.vel[k]).norm());
-        smax = smax.max(a.automata.stress[i].norm());
-        ds = ds.max((a.automata.stress[i] - b.automata.stress[k]).norm());
+        smax = smax.max(a.stress_of(i).norm());
+        ds = ds.max((a.stress_of(i) - b.stress_of(k)).norm());
     }
     let (ex, ev, es) = (dx / du, dv / vmax, ds / smax);
     report("permutation: position", ex);

@@ -68,7 +68,7 @@ fn check_rigid<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
             );
         }
         for i in 0..s.automata.owned {
-            let sn = s.automata.stress[i].norm();
+            let sn = s.stress_of(i).norm();
             // |sym(n (x) f)|_F <= |f| for each pair, weighted by S q0 / Omega;
             // sqrt(2) for the two components of f.
             prop_assert!(

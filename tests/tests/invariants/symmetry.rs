@@ -126,17 +126,18 @@ fn check_symmetry<D: Setup>(case: &Case, mode: StressMode, couples: bool) -> Tes
         );
     };
     let mut rel: Real = 0.0;
+    let (stresses, skews) = (s.stresses(), s.skews());
     for i in 0..n {
         let a = &s.automata;
-        let skew = a.skew[i] * (2.0 * a.volume[i]) - couple[i];
+        let skew = skews[i] * (2.0 * a.volume[i]) - couple[i];
         let dev = skew.norm();
         let bound = (torque[i].norm() + slack[i]) * (1.0 + 1e-9) + 1e-13 * top;
-        rel = rel.max(a.skew[i].norm() / a.stress[i].norm().max(Real::MIN_POSITIVE));
+        rel = rel.max(skews[i].norm() / stresses[i].norm().max(Real::MIN_POSITIVE));
         prop_assert!(
             dev <= bound,
             "automaton {i}: |2 Omega skew - M| = {dev:e} N m above the lever-arm bound \
              {bound:e} N m (|sigma| = {:e} Pa)",
-            a.stress[i].norm()
+            stresses[i].norm()
         );
     }
     report("symmetry: relaxation steps", steps as Real);
