@@ -575,6 +575,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let step = r.u64s("step", 1, 1)?[0];
         let last_sweeps = r.u32s("last_sweeps", 1, 1)?[0];
         self.automata = new_automata;
+        if Self::STRESS_ON_DEMAND {
+            // Gathered on demand from the restored pairs (the same values).
+            self.automata.drop_stresses();
+        }
         if self.pairs.ij != new_pairs.ij {
             self.incidence = super::Incidence::new(n, &new_pairs.ij);
         }
@@ -589,7 +593,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.time = time;
         self.step = step;
         self.last_sweeps = last_sweeps;
-        self.stress_current = true;
+        self.stress_current = !Self::STRESS_ON_DEMAND;
         self.energy = Energy {
             pair_work: energy[0],
             damping: energy[1],

@@ -190,7 +190,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let density: Vec<Real> = consts.iter().map(|c| c.density).collect();
         let mass = packing.masses(&density);
         let inertia = packing.inertias(&mass);
-        let automata = Automata::from_packing(packing, mass, inertia);
+        let mut automata = Automata::from_packing(packing, mass, inertia);
+        if Self::STRESS_ON_DEMAND {
+            automata.drop_stresses();
+        }
         let mut pairs = Pairs::from_packing(packing, |g| {
             let ci = &consts[automata.material[g.i as usize] as usize];
             let cj = &consts[automata.material[g.j as usize] as usize];
@@ -234,7 +237,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             consts,
             pivot_work: mean_stress::PivotWork::new(n),
             plastic_work,
-            stress_current: true,
+            stress_current: !Self::STRESS_ON_DEMAND,
             chunk_sums: Vec::new(),
             chunk_pairs: Vec::new(),
             prescribed: vec![[0; 3]; n],

@@ -174,6 +174,14 @@ impl<D: Dim, St: Copy + Default> Automata<D, St> {
         }
     }
 
+    /// Releases the stored average stresses, skews and pivots (solvers that gather them
+    /// on demand keep none).
+    pub(super) fn drop_stresses(&mut self) {
+        self.stress = Vec::new();
+        self.skew = Vec::new();
+        self.pivot = Vec::new();
+    }
+
     /// Number of automata (owned and ghosts).
     pub fn len(&self) -> usize {
         self.pos.len()

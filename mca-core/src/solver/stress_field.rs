@@ -6,7 +6,7 @@
 //! forces and torques only, and the stresses are gathered here when something asks for
 //! them (an output frame, a series row, a checkpoint, a measurement), from the same pair
 //! forces with the same operations, so they are the values the step would have stored.
-//! Between frames the stresses then cost nothing.
+//! Between frames the stresses then cost nothing, and such a solver stores none.
 
 use super::gather::gather_one;
 use super::par::CHUNK;
@@ -65,6 +65,19 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// automata (the first `owned` entries of each slice) from an outside solution (the
     /// static solver's), whose forces the caller stores with them.
     pub fn set_stresses(&mut self, stress: &[D::Sym], skew: &[D::AngVector], pivot: &[Real]) {
+        if !self.stress_current {
+            // The ghost copies (and any automaton not given) keep their gathered values.
+            let (s, k, p) = (
+                self.stresses().into_owned(),
+                self.skews().into_owned(),
+                self.pivots().into_owned(),
+            );
+            (
+                self.automata.stress,
+                self.automata.skew,
+                self.automata.pivot,
+            ) = (s, k, p);
+        }
         let a = &mut self.automata;
         let n = a.owned.min(stress.len()).min(skew.len()).min(pivot.len());
         a.stress[..n].copy_from_slice(&stress[..n]);

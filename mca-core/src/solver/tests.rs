@@ -224,9 +224,9 @@ fn converged_pivot_approaches_continuum_inside() {
     assert!(errs[2] < errs[1] && errs[1] < errs[0], "{errs:?}");
 }
 
-/// An elastic scene without switching leaves the stresses ungathered in its step; the
-/// on-demand ones are bit for bit what the step's gather stores, and a non-finite force
-/// is still caught by the finite check.
+/// An elastic scene without switching stores no stresses and leaves them ungathered in
+/// its step; the on-demand ones are bit for bit what the stress gather stores, and a
+/// non-finite force is still caught by the finite check.
 #[test]
 fn stresses_on_demand_equal_the_gathered_ones() {
     let l = general_l();
@@ -244,16 +244,29 @@ fn stresses_on_demand_equal_the_gathered_ones() {
         s.pivots().into_owned(),
     );
     let single: Vec<_> = (0..s.automata.len()).map(|a| s.stress_of(a)).collect();
+    // Such a solver stores no stresses: gather them into arrays as a stepping one does.
+    let n = s.automata.len();
+    assert!(s.automata.stress.is_empty());
+    s.automata.stress = vec![Default::default(); n];
+    s.automata.skew = vec![VectorSpace::zero(); n];
+    s.automata.pivot = vec![0.0; n];
     s.gather_stress();
     let a = &s.automata;
-    assert!(a.stress.iter().any(|t| t.norm() > 1e4), "the step strains the block");
+    assert!(
+        a.stress.iter().any(|t| t.norm() > 1e4),
+        "the step strains the block"
+    );
     assert_eq!(stress, a.stress);
     assert_eq!(single, a.stress);
     assert_eq!(skew, a.skew);
     assert_eq!(pivot, a.pivot);
     s.automata.force[3].x = Real::NAN;
     match s.check_finite() {
-        Err(Error::NonFinite { automaton: 3, quantity: "force", .. }) => {}
+        Err(Error::NonFinite {
+            automaton: 3,
+            quantity: "force",
+            ..
+        }) => {}
         other => panic!("expected a non-finite force at automaton 3, got {other:?}"),
     }
 }
