@@ -4,7 +4,9 @@
 //! the first steps (which may size scratch buffers), further steps of an elastic and an
 //! elastic-plastic specimen with a load-unload boundary condition must allocate zero
 //! times, in 3D and 2D, on specimens large enough to be split into several parallel
-//! chunks.
+//! chunks. (The plastic corrector's list of start-of-step values holds the pairs near
+//! yielding automata only; it grows geometrically while the plastic zone grows, so a
+//! whole run reallocates it at most `log2(pairs)` times.)
 
 use mca_core::material::{IsotropicElastic, StressMode};
 use mca_core::math::{Dim, D2, D3};

@@ -583,7 +583,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             self.incidence = super::Incidence::new(n, &new_pairs.ij);
         }
         self.pairs = new_pairs;
-        self.pairs.fit_increments(Self::KEEP_INCREMENTS);
+        self.pairs
+            .fit_increments(Self::KEEP_SLIDING, Self::KEEP_ROTATION);
         self.pairs.fit_unlinked(S::ACTIVE);
         self.pairs_changed();
         self.contacts.build_pos = build_pos;

@@ -14,10 +14,14 @@ use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
-    /// Whether a step keeps the sliding and rotation increments of every pair
-    /// (`pairs.dl`, `pairs.dphi`) for the passes after the pair update: the plastic
-    /// re-split, the contact law and switching. Otherwise those arrays stay empty.
-    pub(super) const KEEP_INCREMENTS: bool = R::HAS_CORRECTION || S::ACTIVE;
+    /// Whether a step keeps the sliding increment of every pair (`pairs.dl`) for the
+    /// passes after the pair update: the plastic re-split, the contact law and
+    /// switching. Otherwise that array stays empty.
+    pub(super) const KEEP_SLIDING: bool = R::HAS_CORRECTION || S::ACTIVE;
+    /// Whether a step keeps the rotation increment of every pair (`pairs.dphi`) for the
+    /// contact law and switching. (The plastic re-split recomputes it from the spins,
+    /// which do not change before the second half kick.)
+    pub(super) const KEEP_ROTATION: bool = S::ACTIVE;
 
     /// Steps 3-4 and the shear and couple part of step 5: distance change from
     /// positions, sliding of the contact point including the spins, relative rotation;
@@ -29,7 +33,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let p = &mut self.pairs;
         let (ij, lever, state, class, rows) =
             (&p.ij, &p.lever, &p.state, &p.class, p.classes.rows());
-        let keep = Self::KEEP_INCREMENTS;
+        let (keep_dl, keep_dphi) = (Self::KEEP_SLIDING, Self::KEEP_ROTATION);
         let (dl_all, dphi_all, gap_all) = (
             DisjointSlice::new(&mut p.dl[..]),
             DisjointSlice::new(&mut p.dphi[..]),
@@ -50,15 +54,16 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 let len = tau_c.len();
                 // SAFETY: each chunk takes its own pair range.
-                let (dl_c, dphi_c) = if keep {
-                    unsafe {
-                        (
-                            dl_all.range(base, base + len),
-                            dphi_all.range(base, base + len),
-                        )
-                    }
+                let dl_c: &mut [D::Vector] = if keep_dl {
+                    unsafe { dl_all.range(base, base + len) }
                 } else {
-                    (Default::default(), Default::default())
+                    Default::default()
+                };
+                // SAFETY: as above.
+                let dphi_c: &mut [D::AngVector] = if keep_dphi {
+                    unsafe { dphi_all.range(base, base + len) }
+                } else {
+                    Default::default()
                 };
                 // SAFETY: as above. The gaps of unlinked pairs exist only with
                 // switching.
@@ -139,8 +144,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     dist_c[l] = r;
                     normal_c[l] = n;
                     dr_c[l] = dr;
-                    if keep {
+                    if keep_dl {
                         dl_c[l] = dl;
+                    }
+                    if keep_dphi {
                         dphi_c[l] = dphi;
                     }
                 }

@@ -59,12 +59,29 @@
 use super::gather::gather_one;
 use super::par::CHUNK;
 use super::Solver;
-use crate::math::{Dim, Real, Sym3, SymTensor, VectorSpace};
+use crate::math::{Dim, Real, Sym3, SymTensor};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
 use super::config::PlasticIteration;
+
+/// The `slot` of a pair without start-of-step values in this step.
+pub(super) const NO_START: u32 = u32::MAX;
+
+/// The start-of-step values of a pair re-split in a step, recovered from its elastic
+/// update the first time (kept for the further passes of the step).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct StartValues<D: Dim> {
+    /// Normal specific force (Pa) and lever arm of `i` (m).
+    pub(super) start: [Real; 2],
+    /// Shear specific force, Pa (rotated to this step's frame).
+    pub(super) tau0: D::Vector,
+    /// Couple, N m.
+    pub(super) couple0: D::AngVector,
+    /// The pair.
+    pub(super) pair: u32,
+}
 
 /// Scratch of the consistent return, sized with the solver (empty for elastic models),
 /// so a step allocates nothing.
@@ -87,14 +104,13 @@ pub(super) struct PlasticWork<D: Dim, St> {
     pub(super) frame: Vec<D::Sym>,
     /// Whether the automaton has a pair re-split this step.
     pub(super) affected: Vec<bool>,
-    /// Per pair: `step + 1` of the step whose start-of-step values `start` holds.
-    pub(super) saved: Vec<u64>,
-    /// Per pair start-of-step values: normal specific force (Pa), lever arm of `i` (m).
-    pub(super) start: Vec<[Real; 2]>,
-    /// Per pair start-of-step shear specific force, Pa (rotated to this step's frame).
-    pub(super) tau0: Vec<D::Vector>,
-    /// Per pair start-of-step couple, N m.
-    pub(super) couple0: Vec<D::AngVector>,
+    /// Per pair: the index of its start-of-step values in its chunk's list of `starts`
+    /// when it has been re-split in this step, [`NO_START`] otherwise.
+    pub(super) slot: Vec<u32>,
+    /// Per chunk of pairs ([`CHUNK`]): the start-of-step values of its pairs re-split in
+    /// this step, in the order they were first re-split. Only pairs touching a yielding
+    /// automaton have one.
+    pub(super) starts: Vec<Vec<StartValues<D>>>,
     /// Per-chunk largest residual and the two sums of the Anderson coefficient.
     pub(super) residual: Vec<[Real; 3]>,
 }
@@ -114,16 +130,24 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             pass_clock: 1,
             frame: vec![D::Sym::default(); n],
             affected: vec![false; n],
-            saved: vec![0; m],
-            start: vec![[0.0; 2]; m],
-            tau0: vec![D::Vector::zero(); m],
-            couple0: vec![D::AngVector::zero(); m],
+            slot: vec![NO_START; m],
+            starts: Vec::new(),
             residual: Vec::with_capacity(n.div_ceil(CHUNK)),
         }
     }
 
-    /// Sizes the scratch for `n` automata and `m` pairs (allocates only when they grew).
+    /// Sizes the scratch for `n` automata and `m` pairs (allocates only when they grew)
+    /// and forgets the start-of-step values of the last step.
     fn fit(&mut self, n: usize, m: usize) {
+        for list in &mut self.starts {
+            for s in list.iter() {
+                if let Some(slot) = self.slot.get_mut(s.pair as usize) {
+                    *slot = NO_START;
+                }
+            }
+            list.clear();
+        }
+        self.starts.resize_with(m.div_ceil(CHUNK), Vec::new);
         self.state0.resize(n, St::default());
         self.szz_trial.resize(n, 0.0);
         self.pivot3.resize(n, 0.0);
@@ -131,10 +155,7 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
         self.history.resize(n, (1.0, 0.0, 0));
         self.frame.resize(n, D::Sym::default());
         self.affected.resize(n, false);
-        self.saved.resize(m, 0);
-        self.start.resize(m, [0.0; 2]);
-        self.tau0.resize(m, D::Vector::zero());
-        self.couple0.resize(m, D::AngVector::zero());
+        self.slot.resize(m, NO_START);
         // The per-chunk results of the return pass (filled by `collect_into_vec`).
         let chunks = n.div_ceil(CHUNK);
         if self.residual.capacity() < chunks {
@@ -154,10 +175,9 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             + cap(&self.history)
             + cap(&self.frame)
             + cap(&self.affected)
-            + cap(&self.saved)
-            + cap(&self.start)
-            + cap(&self.tau0)
-            + cap(&self.couple0)
+            + cap(&self.slot)
+            + cap(&self.starts)
+            + self.starts.iter().map(cap).sum::<usize>()
             + cap(&self.residual)
     }
 }
@@ -201,12 +221,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         if !self.trial_return() {
             return 0;
         }
-        let now = self.step + 1;
         let PlasticIteration { tol, max_passes } = self.config.plastic;
         let mut passes = 0;
         loop {
-            self.resplit_pairs(now);
-            self.gather_resplit(now);
+            self.resplit_pairs();
+            self.gather_resplit();
             passes += 1;
             let (residual, gamma) = self.consistent_return();
             if residual <= tol || passes >= max_passes.max(1) {
@@ -266,13 +285,14 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 
     /// Stresses, skews, pivots and face frames of the automata with a pair re-split this
-    /// step (`saved == now`); the others keep their trial values, which are final.
-    fn gather_resplit(&mut self, now: u64) {
+    /// step (one with start-of-step values); the others keep their trial values, which
+    /// are final.
+    fn gather_resplit(&mut self) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
         let au = &mut self.automata;
         let w = &mut self.plastic_work;
-        let saved = &w.saved;
+        let slot = &w.slot;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         (
             au.stress.par_chunks_mut(CHUNK),
@@ -287,7 +307,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
-                    let hit = inc.of(a).iter().any(|&e| saved[(e >> 1) as usize] == now);
+                    let hit = inc
+                        .of(a)
+                        .iter()
+                        .any(|&e| slot[(e >> 1) as usize] != NO_START);
                     affected[l] = hit;
                     if !hit {
                         continue;

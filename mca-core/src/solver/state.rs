@@ -304,14 +304,18 @@ impl<D: Dim> Pairs<D> {
         compact(&mut self.active, keep);
     }
 
-    /// Sizes the per-step increments `dl` and `dphi`: one entry per pair when `keep`,
-    /// none otherwise (they are scratch of a step, so their values do not matter).
-    pub(super) fn fit_increments(&mut self, keep: bool) {
-        if keep {
+    /// Sizes the per-step increments: `dl` one entry per pair when `sliding`, `dphi`
+    /// when `rotation`, none otherwise (they are scratch of a step, so their values do
+    /// not matter).
+    pub(super) fn fit_increments(&mut self, sliding: bool, rotation: bool) {
+        if sliding {
             self.dl.resize(self.len(), D::Vector::zero());
-            self.dphi.resize(self.len(), D::AngVector::zero());
         } else {
             self.dl = Vec::new();
+        }
+        if rotation {
+            self.dphi.resize(self.len(), D::AngVector::zero());
+        } else {
             self.dphi = Vec::new();
         }
     }
