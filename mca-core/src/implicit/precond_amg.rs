@@ -374,16 +374,22 @@ impl Amg {
             let cptr = std::mem::take(&mut pb.col_start);
             drop(pb);
             let r = p.transpose();
-            let ac = r.mul_blocks(&ap, None).to_csr();
+            // Each operand is released as soon as it is used, and the single-precision
+            // copies of `P` and `R` replace the double ones before `A`'s is made: the
+            // set-up's peak memory is that of a few matrices, not of all of them.
+            let acb = r.mul_blocks(&ap, None);
             drop(ap);
+            let ac = acb.to_csr();
+            drop(acb);
             sizes.push(ac.rows);
             nonzeros.push(ac.nnz());
+            let (p, r) = (p.to_single(), r.to_single());
             levels.push(Level {
                 a: a.to_single(),
                 smoother,
                 lambda,
-                p: p.to_single(),
-                r: r.to_single(),
+                p,
+                r,
             });
             node_ptr = cptr;
             a = Arc::new(ac);
