@@ -85,8 +85,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         if starts.len() == starts.capacity() {
                             // Geometric growth (few reallocations while the plastic zone
                             // grows), never beyond one entry per pair of the chunk.
-                            let want = (2 * starts.len()).clamp(16, sigma.len());
-                            starts.reserve_exact(want.max(starts.len() + 1) - starts.len());
+                            let want = (2 * starts.len()).max(16).min(sigma.len());
+                            starts.reserve_exact(want - starts.len());
                         }
                         slot[l] = starts.len() as u32;
                         starts.push(sv);

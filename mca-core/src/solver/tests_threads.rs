@@ -77,8 +77,29 @@ fn run_with<S: SwitchingCriterion<D3>>(
     plastic: bool,
     criterion: S,
 ) -> (Outcome, Vec<u8>) {
+    let s = stepped(18, threads, plastic, criterion);
+    let v = |x: &Vec<<D3 as Dim>::Vector>| x.iter().map(|p| [p.x, p.y, p.z]).collect();
+    (
+        (
+            v(&s.automata.pos),
+            v(&s.automata.angvel),
+            s.pairs.sigma.clone(),
+            s.energy.pair_work,
+        ),
+        s.pairs.state.clone(),
+    )
+}
+
+/// A jittered block of `n^3` automata with random initial velocities and spins after 30
+/// steps on `threads` threads.
+fn stepped<S: SwitchingCriterion<D3>>(
+    n: usize,
+    threads: usize,
+    plastic: bool,
+    criterion: S,
+) -> Solver<D3, Toy, S> {
     let d = 1e-3;
-    let packing = block(18, d);
+    let packing = block(n, d);
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
     let mut s: Solver<D3, Toy, S> =
@@ -99,16 +120,16 @@ fn run_with<S: SwitchingCriterion<D3>>(
         .build()
         .unwrap();
     pool.install(|| s.run(30)).unwrap();
-    let v = |x: &Vec<<D3 as Dim>::Vector>| x.iter().map(|p| [p.x, p.y, p.z]).collect();
-    (
-        (
-            v(&s.automata.pos),
-            v(&s.automata.angvel),
-            s.pairs.sigma.clone(),
-            s.energy.pair_work,
-        ),
-        s.pairs.state.clone(),
-    )
+    s
+}
+
+/// The plastic corrector on a block with fewer pairs than one growth step of its
+/// per-chunk lists of start-of-step values (12 pairs).
+#[test]
+fn tiny_plastic_block_yields() {
+    let s = stepped(2, 1, true, Never);
+    assert_eq!(s.pairs.len(), 12);
+    assert!(s.automata.state.iter().any(|&x| x > 0.0), "nothing yielded");
 }
 
 #[test]
