@@ -51,6 +51,13 @@ impl Local {
     }
 }
 
+/// Splits the first `len` elements off `rest` (the rest stays in `rest`).
+fn take_front<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
+    let (front, back) = std::mem::take(rest).split_at_mut(len);
+    *rest = back;
+    front
+}
+
 impl<D: Dim> LinearModel<D> {
     /// Sums the rows of automaton `a` into `loc` (`slot`: pivot slot of every automaton).
     fn local_rows(&self, a: usize, slot: &[u32], loc: &mut Local) {
@@ -214,15 +221,13 @@ impl<D: Dim> LinearModel<D> {
             let (a0, a1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
             let mlen = ptr[a1 * nd] - ptr[a0 * nd];
             let plen = ptr[nm + pivots_before[c + 1]] - ptr[nm + pivots_before[c]];
-            let (im, rest) = std::mem::take(&mut idx_m).split_at_mut(mlen);
-            idx_m = rest;
-            let (vm, rest) = std::mem::take(&mut val_m).split_at_mut(mlen);
-            val_m = rest;
-            let (ip, rest) = std::mem::take(&mut idx_p).split_at_mut(plen);
-            idx_p = rest;
-            let (vp, rest) = std::mem::take(&mut val_p).split_at_mut(plen);
-            val_p = rest;
-            parts.push((c, im, vm, ip, vp));
+            parts.push((
+                c,
+                take_front(&mut idx_m, mlen),
+                take_front(&mut val_m, mlen),
+                take_front(&mut idx_p, plen),
+                take_front(&mut val_p, plen),
+            ));
         }
         parts.into_par_iter().for_each(|(c, im, vm, ip, vp)| {
             let mut loc = Local::new();

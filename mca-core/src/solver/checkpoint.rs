@@ -290,9 +290,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         w.f64s("automata.inertia", 1, a.inertia.clone());
         w.f64s("automata.volume", 1, a.volume.clone());
         w.put("automata.material", 1, ColumnData::U16(a.material.clone()));
-        w.f64s("automata.stress", 6, flat_sym(&self.stresses()));
-        w.vectors("automata.skew", &self.skews());
-        w.f64s("automata.pivot", 1, self.pivots().into_owned());
+        let (stress, skew, pivot) = self.stress_state();
+        w.f64s("automata.stress", 6, flat_sym(&stress));
+        w.vectors("automata.skew", &skew);
+        w.f64s("automata.pivot", 1, pivot.into_owned());
         w.f64s("automata.dpivot", 1, a.dpivot.clone());
         w.f64s("automata.sigma_zz", 1, a.sigma_zz.clone());
         w.f64s("automata.return_factor", 1, a.return_factor.clone());

@@ -98,14 +98,32 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Average stresses and pivots only (the trial state of the plastic pass).
     pub(super) fn gather_stress(&mut self) {
+        let au = &mut self.automata;
+        let mut out = (
+            std::mem::take(&mut au.stress),
+            std::mem::take(&mut au.skew),
+            std::mem::take(&mut au.pivot),
+        );
+        self.gather_stress_into(&mut out.0, &mut out.1, &mut out.2);
+        let au = &mut self.automata;
+        (au.stress, au.skew, au.pivot) = out;
+    }
+
+    /// Average stresses, skew axial vectors and pivots of the automata into the slices
+    /// (one entry per automaton), in parallel.
+    pub(super) fn gather_stress_into(
+        &self,
+        stress: &mut [D::Sym],
+        skew: &mut [D::AngVector],
+        pivot: &mut [Real],
+    ) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
-        let au = &mut self.automata;
-        let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
+        let (volume, sigma_zz) = (&self.automata.volume, &self.automata.sigma_zz);
         (
-            au.stress.par_chunks_mut(CHUNK),
-            au.skew.par_chunks_mut(CHUNK),
-            au.pivot.par_chunks_mut(CHUNK),
+            stress.par_chunks_mut(CHUNK),
+            skew.par_chunks_mut(CHUNK),
+            pivot.par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()

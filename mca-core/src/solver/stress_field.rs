@@ -9,13 +9,18 @@
 //! Between frames the stresses then cost nothing, and such a solver stores none.
 
 use super::gather::gather_one;
-use super::par::CHUNK;
 use super::Solver;
-use crate::math::{Dim, Real};
+use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
-use rayon::prelude::*;
 use std::borrow::Cow;
+
+/// Stresses (Pa), skew axial vectors (Pa) and pivots (Pa) of all automata.
+pub(super) type StressState<'a, D> = (
+    Cow<'a, [<D as Dim>::Sym]>,
+    Cow<'a, [<D as Dim>::AngVector]>,
+    Cow<'a, [Real]>,
+);
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Whether a step of this solver leaves the average stresses ungathered (elastic,
@@ -35,30 +40,38 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// The average stresses of all automata (owned and ghost copies) after the last
     /// step, Pa: the stored ones, or gathered now (in parallel) when the step did not.
     pub fn stresses(&self) -> Cow<'_, [D::Sym]> {
-        if self.stress_current {
-            Cow::Borrowed(&self.automata.stress[..])
-        } else {
-            Cow::Owned(self.gather_all(|g| g.stress))
-        }
+        self.stress_state().0
     }
 
     /// The axial vectors of the skew parts of the average stresses (5.2) after the last
     /// step, Pa.
     pub fn skews(&self) -> Cow<'_, [D::AngVector]> {
-        if self.stress_current {
-            Cow::Borrowed(&self.automata.skew[..])
-        } else {
-            Cow::Owned(self.gather_all(|g| g.skew))
-        }
+        self.stress_state().1
     }
 
     /// The pivot mean stresses `p` after the last step, Pa.
     pub fn pivots(&self) -> Cow<'_, [Real]> {
+        self.stress_state().2
+    }
+
+    /// Stresses, skews and pivots together (one gather when they are not stored).
+    pub(super) fn stress_state(&self) -> StressState<'_, D> {
+        let a = &self.automata;
         if self.stress_current {
-            Cow::Borrowed(&self.automata.pivot[..])
-        } else {
-            Cow::Owned(self.gather_all(|g| g.pivot))
+            return (
+                Cow::Borrowed(&a.stress[..]),
+                Cow::Borrowed(&a.skew[..]),
+                Cow::Borrowed(&a.pivot[..]),
+            );
         }
+        let n = a.len();
+        let (mut stress, mut skew, mut pivot) = (
+            vec![D::Sym::default(); n],
+            vec![D::AngVector::zero(); n],
+            vec![0.0; n],
+        );
+        self.gather_stress_into(&mut stress, &mut skew, &mut pivot);
+        (Cow::Owned(stress), Cow::Owned(skew), Cow::Owned(pivot))
     }
 
     /// Stores the average stresses, skew axial vectors and pivots (Pa) of the owned
@@ -67,16 +80,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     pub fn set_stresses(&mut self, stress: &[D::Sym], skew: &[D::AngVector], pivot: &[Real]) {
         if !self.stress_current {
             // The ghost copies (and any automaton not given) keep their gathered values.
-            let (s, k, p) = (
-                self.stresses().into_owned(),
-                self.skews().into_owned(),
-                self.pivots().into_owned(),
-            );
-            (
-                self.automata.stress,
-                self.automata.skew,
-                self.automata.pivot,
-            ) = (s, k, p);
+            let a = &mut self.automata;
+            let n = a.len();
+            a.stress.resize(n, D::Sym::default());
+            a.skew.resize(n, D::AngVector::zero());
+            a.pivot.resize(n, 0.0);
+            self.gather_stress();
         }
         let a = &mut self.automata;
         let n = a.owned.min(stress.len()).min(skew.len()).min(pivot.len());
@@ -96,13 +105,5 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             &self.pairs,
             &self.incidence,
         )
-    }
-
-    fn gather_all<T: Send>(&self, pick: impl Fn(super::gather::Gathered<D>) -> T + Sync) -> Vec<T> {
-        (0..self.automata.len())
-            .into_par_iter()
-            .with_min_len(CHUNK)
-            .map(|a| pick(self.gather_at(a)))
-            .collect()
     }
 }
