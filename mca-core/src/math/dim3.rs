@@ -47,6 +47,25 @@ fn rodrigues(v: &Vector3<Real>, n: &Vector3<Real>, s: Real, c: Real) -> Vector3<
     v * c + n.cross(v) * s + n * (n.dot(v) * (1.0 - c))
 }
 
+// `Vector3<f64>` is `#[repr(C)]` over `#[repr(transparent)]` `[[f64; 3]; 1]`, so a
+// slice of them is a slice of `[f64; 3]`.
+const _: () = assert!(
+    size_of::<Vector3<Real>>() == size_of::<[Real; 3]>()
+        && align_of::<Vector3<Real>>() == align_of::<[Real; 3]>()
+);
+
+#[inline]
+fn flat(v: &[Vector3<Real>]) -> &[[Real; 3]] {
+    // SAFETY: same size, alignment and layout (asserted above); the borrow is kept.
+    unsafe { std::slice::from_raw_parts(v.as_ptr().cast(), v.len()) }
+}
+
+#[inline]
+fn flat_mut(v: &mut [Vector3<Real>]) -> &mut [[Real; 3]] {
+    // SAFETY: as in `flat`; the exclusive borrow is kept.
+    unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr().cast(), v.len()) }
+}
+
 impl Dim for D3 {
     const N: usize = 3;
     const NAME: &'static str = "3d";
@@ -131,6 +150,22 @@ impl Dim for D3 {
         }
         let (s, c) = angle.sin_cos();
         (rodrigues(v, n, s, c), rodrigues(w, n, s, c))
+    }
+    #[inline]
+    fn xyz(v: &[Self::Vector]) -> Option<&[[Real; 3]]> {
+        Some(flat(v))
+    }
+    #[inline]
+    fn xyz_mut(v: &mut [Self::Vector]) -> Option<&mut [[Real; 3]]> {
+        Some(flat_mut(v))
+    }
+    #[inline]
+    fn ang_xyz(w: &[Self::AngVector]) -> Option<&[[Real; 3]]> {
+        Some(flat(w))
+    }
+    #[inline]
+    fn ang_xyz_mut(w: &mut [Self::AngVector]) -> Option<&mut [[Real; 3]]> {
+        Some(flat_mut(w))
     }
     fn rotation_identity() -> Self::Rotation {
         Matrix3::identity()

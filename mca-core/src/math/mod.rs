@@ -75,6 +75,26 @@ pub trait Dim: Copy + Clone + Default + Debug + Send + Sync + PartialEq + 'stati
     ) -> (Self::Vector, Self::AngVector) {
         (Self::twirl(v, n, angle), Self::twirl_ang(w, n, angle))
     }
+    /// The vectors as `[x, y, z]` arrays in 3D (the same memory); `None` in 2D.
+    #[inline]
+    fn xyz(_v: &[Self::Vector]) -> Option<&[[Real; 3]]> {
+        None
+    }
+    /// [`Dim::xyz`] for writing.
+    #[inline]
+    fn xyz_mut(_v: &mut [Self::Vector]) -> Option<&mut [[Real; 3]]> {
+        None
+    }
+    /// The angular vectors as `[x, y, z]` arrays in 3D (the same memory); `None` in 2D.
+    #[inline]
+    fn ang_xyz(_w: &[Self::AngVector]) -> Option<&[[Real; 3]]> {
+        None
+    }
+    /// [`Dim::ang_xyz`] for writing.
+    #[inline]
+    fn ang_xyz_mut(_w: &mut [Self::AngVector]) -> Option<&mut [[Real; 3]]> {
+        None
+    }
     /// Identity rotation.
     fn rotation_identity() -> Self::Rotation;
     /// Rotation from angles in degrees: `[theta]` about `z` in 2D; `[z, y, x]`

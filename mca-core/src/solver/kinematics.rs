@@ -4,6 +4,7 @@
 //! own entries. The pair work of the shear and couple is summed per fixed chunk, then
 //! over chunks in order.
 
+use super::kinematics_lanes as lanes;
 use super::par::{ordered_sum, DisjointSlice, CHUNK};
 use super::state::pair_state;
 use super::update::couple_increment;
@@ -39,6 +40,22 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             DisjointSlice::new(&mut p.dphi[..]),
             DisjointSlice::new(&mut p.gap[..]),
         );
+        // 3D without switching: four pairs at a time (`kinematics_lanes`).
+        let lanes = match (D::xyz(&a.pos), D::xyz(&a.vel), D::ang_xyz(&a.angvel)) {
+            (Some(pos), Some(vel), Some(angvel)) if !S::ACTIVE && self.lane_kinematics => {
+                Some(lanes::Shared {
+                    pos,
+                    vel,
+                    angvel,
+                    ij,
+                    lever,
+                    class,
+                    rows,
+                    dt,
+                })
+            }
+            _ => None,
+        };
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
             p.tau.par_chunks_mut(CHUNK),
@@ -73,7 +90,28 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     Default::default()
                 };
                 let mut work = 0.0;
-                for l in 0..len {
+                let mut done = 0;
+                if let Some(shared) = &lanes {
+                    if let (Some(tau), Some(couple), Some(normal), Some(dl)) = (
+                        D::xyz_mut(tau_c),
+                        D::ang_xyz_mut(couple_c),
+                        D::xyz_mut(normal_c),
+                        D::xyz_mut(dl_c),
+                    ) {
+                        let mut chunk = lanes::Chunk {
+                            base,
+                            tau,
+                            couple,
+                            normal,
+                            dist: dist_c,
+                            dr: dr_c,
+                            active: active_c,
+                            dl,
+                        };
+                        done = lanes::run(shared, &mut chunk, &mut work);
+                    }
+                }
+                for l in done..len {
                     let k = base + l;
                     let [i, j] = ij[k];
                     let (i, j) = (i as usize, j as usize);

@@ -18,6 +18,7 @@ mod contact_search;
 mod gather;
 mod integrate;
 mod kinematics;
+mod kinematics_lanes;
 mod mean_stress;
 mod memory;
 mod pair_class;
@@ -129,6 +130,9 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     switch_flags: Vec<bool>,
     // Search for new contacts (formulation 9.2).
     contacts: contact_search::ContactSearch<D>,
+    // Whether 3D scenes without switching update four pairs at a time (the same
+    // results; off only to test that).
+    lane_kinematics: bool,
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -251,6 +255,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 config.new_contacts.skin,
                 S::ACTIVE && config.new_contacts.enabled,
             ),
+            lane_kinematics: true,
         })
     }
 

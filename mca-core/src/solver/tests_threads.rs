@@ -98,12 +98,24 @@ fn stepped<S: SwitchingCriterion<D3>>(
     plastic: bool,
     criterion: S,
 ) -> Solver<D3, Toy, S> {
+    stepped_lanes(n, threads, plastic, criterion, true)
+}
+
+/// [`stepped`], with the pair kinematics four pairs at a time (`lanes`) or one by one.
+fn stepped_lanes<S: SwitchingCriterion<D3>>(
+    n: usize,
+    threads: usize,
+    plastic: bool,
+    criterion: S,
+    lanes: bool,
+) -> Solver<D3, Toy, S> {
     let d = 1e-3;
     let packing = block(n, d);
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
     let mut s: Solver<D3, Toy, S> =
         Solver::new(&packing, Toy { e, plastic }, criterion, cfg).unwrap();
+    s.lane_kinematics = lanes;
     let mut seed = 99u64;
     let mut rnd = || {
         seed = seed
@@ -151,4 +163,32 @@ fn fracture_is_bit_identical_on_one_and_two_threads() {
     let broken = one.1.iter().filter(|&&x| x != 0).count();
     assert!(broken > 0 && broken < one.1.len(), "{broken} broken");
     assert_eq!(one, two);
+}
+
+/// The pair kinematics four pairs at a time (AVX2, where the processor has it) gives
+/// the same bits as the one-pair loop: forces, shear, couples, normals, distances and
+/// motion, elastic and plastic, with a chunk tail that is not a multiple of four.
+#[test]
+fn pair_kinematics_in_lanes_is_bit_identical() {
+    for (n, plastic) in [(18, false), (18, true), (7, true)] {
+        let a = stepped_lanes(n, 1, plastic, Never, true);
+        let b = stepped_lanes(n, 1, plastic, Never, false);
+        assert!(a.pairs.len() % 4 != 0 || n == 18, "{} pairs", a.pairs.len());
+        assert!(a.pairs.tau.iter().any(|t| t.norm() > 0.0));
+        assert!(a.pairs.couple.iter().any(|t| t.norm() > 0.0));
+        assert_eq!(a.pairs.sigma, b.pairs.sigma, "sigma, plastic = {plastic}");
+        assert_eq!(a.pairs.tau, b.pairs.tau, "tau, plastic = {plastic}");
+        assert_eq!(
+            a.pairs.couple, b.pairs.couple,
+            "couple, plastic = {plastic}"
+        );
+        assert_eq!(a.pairs.normal, b.pairs.normal);
+        assert_eq!(a.pairs.dist, b.pairs.dist);
+        assert_eq!(a.pairs.lever, b.pairs.lever);
+        assert_eq!(a.automata.pos, b.automata.pos);
+        assert_eq!(a.automata.vel, b.automata.vel);
+        assert_eq!(a.automata.angvel, b.automata.angvel);
+        assert_eq!(a.automata.state, b.automata.state);
+        assert_eq!(a.energy, b.energy);
+    }
 }
