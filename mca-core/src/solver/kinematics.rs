@@ -40,20 +40,19 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             DisjointSlice::new(&mut p.dphi[..]),
             DisjointSlice::new(&mut p.gap[..]),
         );
-        // 3D without switching: four pairs at a time (`kinematics_lanes`).
+        // 3D: four pairs at a time (`kinematics_lanes`).
         let lanes = match (D::xyz(&a.pos), D::xyz(&a.vel), D::ang_xyz(&a.angvel)) {
-            (Some(pos), Some(vel), Some(angvel)) if !S::ACTIVE && self.lane_kinematics => {
-                Some(lanes::Shared {
-                    pos,
-                    vel,
-                    angvel,
-                    ij,
-                    lever,
-                    class,
-                    rows,
-                    dt,
-                })
-            }
+            (Some(pos), Some(vel), Some(angvel)) if self.lane_kinematics => Some(lanes::Shared {
+                pos,
+                vel,
+                angvel,
+                ij,
+                lever,
+                class,
+                rows,
+                state: if S::ACTIVE { state } else { &[] },
+                dt,
+            }),
             _ => None,
         };
         let mut parts = std::mem::take(&mut self.chunk_sums);
@@ -92,11 +91,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let mut work = 0.0;
                 let mut done = 0;
                 if let Some(shared) = &lanes {
-                    if let (Some(tau), Some(couple), Some(normal), Some(dl)) = (
+                    if let (Some(tau), Some(couple), Some(normal), Some(dl), Some(dphi)) = (
                         D::xyz_mut(tau_c),
                         D::ang_xyz_mut(couple_c),
                         D::xyz_mut(normal_c),
                         D::xyz_mut(dl_c),
+                        D::ang_xyz_mut(dphi_c),
                     ) {
                         let mut chunk = lanes::Chunk {
                             base,
@@ -106,7 +106,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             dist: dist_c,
                             dr: dr_c,
                             active: active_c,
+                            gap: gap_c,
                             dl,
+                            dphi,
                         };
                         done = lanes::run(shared, &mut chunk, &mut work);
                     }
@@ -150,21 +152,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     }
                     let mut dr = r - r_old;
                     if S::ACTIVE && state[k] != pair_state::LINKED {
-                        // Gap memory (formulation 9.1): only the closing part of dr loads.
-                        if gap_c[l] > 0.0 {
-                            let g = gap_c[l] + dr;
-                            if g > 0.0 {
-                                gap_c[l] = g;
-                                dr = 0.0;
-                                active_c[l] = false;
-                            } else {
-                                gap_c[l] = 0.0;
-                                dr = g;
-                                active_c[l] = true;
-                            }
-                        } else {
-                            active_c[l] = true;
-                        }
+                        (dr, active_c[l]) = close_gap(&mut gap_c[l], dr);
                     }
                     if active_c[l] {
                         // Elastic shear and couple increments (3.5, 7.2) and their
@@ -194,5 +182,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .collect_into_vec(&mut parts);
         self.energy.pair_work += ordered_sum(&parts);
         self.chunk_sums = parts;
+    }
+}
+
+/// Gap memory of an unlinked pair (formulation 9.1): only the closing part of the
+/// distance increment `dr` (m) loads. Updates the open gap `gap` (m) and returns the
+/// loading increment and whether the pair transmits force.
+#[inline(always)]
+pub(super) fn close_gap(gap: &mut Real, dr: Real) -> (Real, bool) {
+    if *gap > 0.0 {
+        let g = *gap + dr;
+        if g > 0.0 {
+            *gap = g;
+            (0.0, false)
+        } else {
+            *gap = 0.0;
+            (g, true)
+        }
+    } else {
+        (dr, true)
     }
 }

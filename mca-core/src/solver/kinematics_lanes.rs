@@ -1,5 +1,4 @@
-//! The pair kinematics of [`super::kinematics`] for 3D scenes without switching, four
-//! pairs at a time.
+//! The pair kinematics of [`super::kinematics`] for 3D scenes, four pairs at a time.
 //!
 //! Each value goes through the same floating-point operations, in the same order, as in
 //! the one-pair loop: sums and products are not reassociated and nothing is fused, and
@@ -27,12 +26,15 @@ pub(super) struct Shared<'a> {
     pub class: &'a [u32],
     /// Constants of each class.
     pub rows: &'a [PairConstants],
+    /// State of each pair ([`super::pair_state`]); empty without switching (all pairs
+    /// stay as they are).
+    pub state: &'a [u8],
     /// Time step, s.
     pub dt: Real,
 }
 
-/// The pair state of one chunk of pairs (all slices of the chunk's length, `dl` empty
-/// when the sliding increments are not kept).
+/// The pair state of one chunk of pairs (all slices of the chunk's length; `gap`,
+/// `dl` and `dphi` empty when the scene does not keep them).
 pub(super) struct Chunk<'a> {
     /// Index of the chunk's first pair.
     pub base: usize,
@@ -46,10 +48,14 @@ pub(super) struct Chunk<'a> {
     pub dist: &'a mut [Real],
     /// Distance increment of the step, m.
     pub dr: &'a mut [Real],
-    /// Whether each pair transmits force.
-    pub active: &'a [bool],
+    /// Whether each pair transmits force (set for unlinked pairs with switching).
+    pub active: &'a mut [bool],
+    /// Open gap of each unlinked pair, m (empty without switching).
+    pub gap: &'a mut [Real],
     /// Sliding increment of the step, m (empty when not kept).
     pub dl: &'a mut [[Real; 3]],
+    /// Relative rotation increment of the step, rad (empty when not kept).
+    pub dphi: &'a mut [[Real; 3]],
 }
 
 /// Updates the leading multiple of four pairs of the chunk, adding their pair work to
@@ -69,7 +75,9 @@ pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
 mod avx2 {
     use super::{Chunk, Shared};
     use crate::math::Real;
+    use crate::solver::kinematics::close_gap;
     use crate::solver::pair_class::PairConstants;
+    use crate::solver::pair_state;
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -303,7 +311,7 @@ mod avx2 {
     }
 
     /// The four pairs `g..g + 4` of the chunk, as the one-pair loop of
-    /// `Solver::pair_kinematics` without switching.
+    /// `Solver::pair_kinematics`.
     #[inline(always)]
     fn group(s: &Shared, c: &mut Chunk, g: usize, work: &mut Real) {
         let dt = F::splat(s.dt);
@@ -346,7 +354,16 @@ mod avx2 {
         tau = tau - n * n.dot(tau);
         let now = tau.norm();
         tau = tau.or(now.gt(F::splat(0.0)), tau * (mag / now));
-        let dr = r - r_old;
+        let mut dr = r - r_old;
+        if !s.state.is_empty() {
+            let mut d = dr.lanes();
+            for (l, d) in d.iter_mut().enumerate() {
+                if s.state[k0 + l] != pair_state::LINKED {
+                    (*d, c.active[g + l]) = close_gap(&mut c.gap[g + l], *d);
+                }
+            }
+            dr = F::new(d);
+        }
         // Elastic shear and couple increments of the pairs that transmit force.
         let pc: [&PairConstants; W] = std::array::from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
         let compliance = F::new(pc.map(|p| p.compliance));
@@ -373,6 +390,9 @@ mod avx2 {
         c.dr[g..g + W].copy_from_slice(&dr.lanes());
         if !c.dl.is_empty() {
             dl.store(&mut c.dl[g..]);
+        }
+        if !c.dphi.is_empty() {
+            dphi.store(&mut c.dphi[g..]);
         }
     }
 }

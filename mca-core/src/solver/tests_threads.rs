@@ -192,3 +192,23 @@ fn pair_kinematics_in_lanes_is_bit_identical() {
         assert_eq!(a.energy, b.energy);
     }
 }
+
+/// The same with switching: unlinked pairs, their gaps and the broken set agree too.
+#[test]
+fn pair_kinematics_in_lanes_is_bit_identical_with_switching() {
+    let a = stepped_lanes(18, 1, false, Stretch(8e-6), true);
+    let b = stepped_lanes(18, 1, false, Stretch(8e-6), false);
+    let broken = a.pairs.state.iter().filter(|&&x| x != 0).count();
+    assert!(broken > 0 && broken < a.pairs.len(), "{broken} broken");
+    assert!(a.pairs.gap.iter().any(|&g| g > 0.0), "no open gap");
+    assert_eq!(a.pairs.state, b.pairs.state);
+    assert_eq!(a.pairs.gap, b.pairs.gap);
+    assert_eq!(a.pairs.active, b.pairs.active);
+    assert_eq!(a.pairs.dphi, b.pairs.dphi);
+    assert_eq!(a.pairs.sigma, b.pairs.sigma);
+    assert_eq!(a.pairs.tau, b.pairs.tau);
+    assert_eq!(a.pairs.couple, b.pairs.couple);
+    assert_eq!(a.automata.pos, b.automata.pos);
+    assert_eq!(a.automata.angvel, b.automata.angvel);
+    assert_eq!(a.energy, b.energy);
+}
