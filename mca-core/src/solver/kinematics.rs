@@ -42,7 +42,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         );
         // 3D: four pairs at a time (`kinematics_lanes`).
         let lanes = match (D::xyz(&a.pos), D::xyz(&a.vel), D::ang_xyz(&a.angvel)) {
-            (Some(pos), Some(vel), Some(angvel)) if self.lane_kinematics => Some(lanes::Shared {
+            (Some(pos), Some(vel), Some(angvel)) if self.lane_passes => Some(lanes::Shared {
                 pos,
                 vel,
                 angvel,

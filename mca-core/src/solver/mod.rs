@@ -19,12 +19,15 @@ mod gather;
 mod integrate;
 mod kinematics;
 mod kinematics_lanes;
+#[cfg(target_arch = "x86_64")]
+mod lanes;
 mod mean_stress;
 mod memory;
 mod pair_class;
 mod par;
 mod plastic;
 mod plastic_split;
+mod plastic_split_lanes;
 pub mod rigid;
 mod stability;
 mod state;
@@ -130,9 +133,9 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     switch_flags: Vec<bool>,
     // Search for new contacts (formulation 9.2).
     contacts: contact_search::ContactSearch<D>,
-    // Whether 3D scenes without switching update four pairs at a time (the same
-    // results; off only to test that).
-    lane_kinematics: bool,
+    // Whether 3D pair passes update four pairs at a time where the processor can (the
+    // same results; off only to test that).
+    lane_passes: bool,
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -255,7 +258,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 config.new_contacts.skin,
                 S::ACTIVE && config.new_contacts.enabled,
             ),
-            lane_kinematics: true,
+            lane_passes: true,
         })
     }
 

@@ -115,7 +115,7 @@ fn stepped_lanes<S: SwitchingCriterion<D3>>(
     let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
     let mut s: Solver<D3, Toy, S> =
         Solver::new(&packing, Toy { e, plastic }, criterion, cfg).unwrap();
-    s.lane_kinematics = lanes;
+    s.lane_passes = lanes;
     let mut seed = 99u64;
     let mut rnd = || {
         seed = seed
@@ -165,14 +165,17 @@ fn fracture_is_bit_identical_on_one_and_two_threads() {
     assert_eq!(one, two);
 }
 
-/// The pair kinematics four pairs at a time (AVX2, where the processor has it) gives
-/// the same bits as the one-pair loop: forces, shear, couples, normals, distances and
-/// motion, elastic and plastic, with a chunk tail that is not a multiple of four.
+/// The pair kinematics and the plastic re-split four pairs at a time (AVX2, where the
+/// processor has it) give the same bits as the one-pair loops: forces, shear, couples,
+/// normals, distances, plastic states and motion, elastic and yielding, with a chunk
+/// tail that is not a multiple of four.
 #[test]
-fn pair_kinematics_in_lanes_is_bit_identical() {
+fn pair_passes_in_lanes_are_bit_identical() {
     for (n, plastic) in [(18, false), (18, true), (7, true)] {
         let a = stepped_lanes(n, 1, plastic, Never, true);
         let b = stepped_lanes(n, 1, plastic, Never, false);
+        let yielded = a.automata.state.iter().filter(|&&x| x > 0.0).count();
+        assert_eq!(plastic, yielded > 0, "{yielded} yielded");
         assert!(a.pairs.len() % 4 != 0 || n == 18, "{} pairs", a.pairs.len());
         assert!(a.pairs.tau.iter().any(|t| t.norm() > 0.0));
         assert!(a.pairs.couple.iter().any(|t| t.norm() > 0.0));
@@ -195,7 +198,7 @@ fn pair_kinematics_in_lanes_is_bit_identical() {
 
 /// The same with switching: unlinked pairs, their gaps and the broken set agree too.
 #[test]
-fn pair_kinematics_in_lanes_is_bit_identical_with_switching() {
+fn pair_passes_in_lanes_are_bit_identical_with_switching() {
     let a = stepped_lanes(18, 1, false, Stretch(8e-6), true);
     let b = stepped_lanes(18, 1, false, Stretch(8e-6), false);
     let broken = a.pairs.state.iter().filter(|&&x| x != 0).count();
