@@ -66,8 +66,8 @@ pub(super) struct Chunk<'a, D: Dim> {
 /// covered (the caller does the rest).
 pub(super) fn run<D: Dim>(s: &Shared, c: &mut Chunk<D>, work: &mut Real) -> usize {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2 (just detected).
+    if super::kinematics_lanes::has_avx2() {
+        // SAFETY: the processor has AVX2.
         return unsafe { avx2::run(s, c, work) };
     }
     let _ = (s, c, work);

@@ -165,6 +165,31 @@ fn fracture_is_bit_identical_on_one_and_two_threads() {
     assert_eq!(one, two);
 }
 
+/// Asserts that two solvers hold the same pair and automaton state and energies, bit
+/// for bit.
+fn assert_same_bits<S: SwitchingCriterion<D3>>(
+    a: &Solver<D3, Toy, S>,
+    b: &Solver<D3, Toy, S>,
+    case: &str,
+) {
+    let (p, q) = (&a.pairs, &b.pairs);
+    assert_eq!(p.sigma, q.sigma, "sigma, {case}");
+    assert_eq!(p.tau, q.tau, "tau, {case}");
+    assert_eq!(p.couple, q.couple, "couple, {case}");
+    assert_eq!(p.normal, q.normal, "normal, {case}");
+    assert_eq!(p.dist, q.dist, "dist, {case}");
+    assert_eq!(p.lever, q.lever, "lever, {case}");
+    assert_eq!(p.state, q.state, "pair state, {case}");
+    assert_eq!(p.gap, q.gap, "gap, {case}");
+    assert_eq!(p.active, q.active, "active, {case}");
+    assert_eq!(p.dphi, q.dphi, "dphi, {case}");
+    assert_eq!(a.automata.pos, b.automata.pos, "pos, {case}");
+    assert_eq!(a.automata.vel, b.automata.vel, "vel, {case}");
+    assert_eq!(a.automata.angvel, b.automata.angvel, "angvel, {case}");
+    assert_eq!(a.automata.state, b.automata.state, "plastic state, {case}");
+    assert_eq!(a.energy, b.energy, "energy, {case}");
+}
+
 /// The pair kinematics and the plastic re-split four pairs at a time (AVX2, where the
 /// processor has it) give the same bits as the one-pair loops: forces, shear, couples,
 /// normals, distances, plastic states and motion, elastic and yielding, with a chunk
@@ -179,20 +204,7 @@ fn pair_passes_in_lanes_are_bit_identical() {
         assert!(a.pairs.len() % 4 != 0 || n == 18, "{} pairs", a.pairs.len());
         assert!(a.pairs.tau.iter().any(|t| t.norm() > 0.0));
         assert!(a.pairs.couple.iter().any(|t| t.norm() > 0.0));
-        assert_eq!(a.pairs.sigma, b.pairs.sigma, "sigma, plastic = {plastic}");
-        assert_eq!(a.pairs.tau, b.pairs.tau, "tau, plastic = {plastic}");
-        assert_eq!(
-            a.pairs.couple, b.pairs.couple,
-            "couple, plastic = {plastic}"
-        );
-        assert_eq!(a.pairs.normal, b.pairs.normal);
-        assert_eq!(a.pairs.dist, b.pairs.dist);
-        assert_eq!(a.pairs.lever, b.pairs.lever);
-        assert_eq!(a.automata.pos, b.automata.pos);
-        assert_eq!(a.automata.vel, b.automata.vel);
-        assert_eq!(a.automata.angvel, b.automata.angvel);
-        assert_eq!(a.automata.state, b.automata.state);
-        assert_eq!(a.energy, b.energy);
+        assert_same_bits(&a, &b, &format!("n = {n}, plastic = {plastic}"));
     }
 }
 
@@ -204,14 +216,5 @@ fn pair_passes_in_lanes_are_bit_identical_with_switching() {
     let broken = a.pairs.state.iter().filter(|&&x| x != 0).count();
     assert!(broken > 0 && broken < a.pairs.len(), "{broken} broken");
     assert!(a.pairs.gap.iter().any(|&g| g > 0.0), "no open gap");
-    assert_eq!(a.pairs.state, b.pairs.state);
-    assert_eq!(a.pairs.gap, b.pairs.gap);
-    assert_eq!(a.pairs.active, b.pairs.active);
-    assert_eq!(a.pairs.dphi, b.pairs.dphi);
-    assert_eq!(a.pairs.sigma, b.pairs.sigma);
-    assert_eq!(a.pairs.tau, b.pairs.tau);
-    assert_eq!(a.pairs.couple, b.pairs.couple);
-    assert_eq!(a.automata.pos, b.automata.pos);
-    assert_eq!(a.automata.angvel, b.automata.angvel);
-    assert_eq!(a.energy, b.energy);
+    assert_same_bits(&a, &b, "switching");
 }
