@@ -82,8 +82,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             }
             *r = f;
         }
-        for e in self.external_force.iter_mut() {
-            *e = D::Vector::zero();
+        // Prescribed forces per automaton, only while the scene has force conditions.
+        self.external_force.clear();
+        if !self.force_bcs.is_empty() {
+            self.external_force
+                .resize(self.automata.len(), D::Vector::zero());
         }
         let mut load_work = 0.0;
         for bc in &self.force_bcs {
@@ -125,7 +128,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let mut external = 0.0;
                 for l in 0..vel.len() {
                     let i = base + l;
-                    let mut f = force[l] + external_force[i];
+                    // Without force conditions the sum adds a zero vector, so the
+                    // bits are those of a stored zero load.
+                    let load = external_force.get(i).copied().unwrap_or(D::Vector::zero());
+                    let mut f = force[l] + load;
                     let mut tq = torque[l];
                     let v_mid = vel[l];
                     let w_mid = angvel[l];

@@ -124,6 +124,7 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     // Velocity-condition masks: per automaton and component, the condition index + 1.
     prescribed: Vec<[u16; 3]>,
     rotation_fixed: Vec<bool>,
+    // Prescribed force on each automaton (empty without force conditions).
     external_force: Vec<D::Vector>,
     /// Energy reference of the blow-up watch (set at the first step).
     pub watch_reference: Option<WatchReference>,
@@ -249,7 +250,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             chunk_pairs: Vec::new(),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
-            external_force: vec![D::Vector::zero(); n],
+            external_force: Vec::new(),
             watch_reference: None,
             switch_list: Vec::new(),
             switch_flags: Vec::new(),
