@@ -35,6 +35,7 @@ mod stress_field;
 mod switch;
 mod timers;
 mod update;
+mod update_lanes;
 mod watch;
 
 pub use boundary::{ForceBc, Profile, VelocityBc};
@@ -134,7 +135,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     switch_flags: Vec<bool>,
     // Search for new contacts (formulation 9.2).
     contacts: contact_search::ContactSearch<D>,
-    // Whether 3D pair passes update four pairs at a time where the processor can (the
+    // Whether the pair passes update four pairs at a time where the processor can (the
+    // kinematics and the plastic re-split in 3D, the normal update in 2D and 3D; the
     // same results; off only to test that).
     lane_passes: bool,
 }

@@ -4,6 +4,7 @@
 //! over pairs; the work is summed per fixed chunk, then over chunks in order.
 
 use super::par::{ordered_sum, CHUNK};
+use super::update_lanes as lanes;
 use super::Solver;
 use crate::math::{Dim, Real};
 use crate::response::ResponseFunction;
@@ -21,6 +22,17 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (material, dpivot) = (&au.material, &au.dpivot);
         let (ij, active, class, rows, dr_all) =
             (&p.ij, &p.active, &p.class, p.classes.rows(), &p.dr);
+        // Four pairs at a time (`update_lanes`).
+        let lanes = self.lane_passes.then_some(lanes::Shared {
+            ij,
+            active,
+            class,
+            rows,
+            material,
+            consts,
+            dpivot,
+            dr: dr_all,
+        });
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (p.sigma.par_chunks_mut(CHUNK), p.lever.par_chunks_mut(CHUNK))
             .into_par_iter()
@@ -28,7 +40,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .map(|(c, (sigma, lever))| {
                 let base = c * CHUNK;
                 let mut work = 0.0;
-                for l in 0..sigma.len() {
+                let done = match &lanes {
+                    Some(s) => lanes::run(s, base, sigma, lever, &mut work),
+                    None => 0,
+                };
+                for l in done..sigma.len() {
                     let k = base + l;
                     if !active[k] {
                         continue;

@@ -1,0 +1,107 @@
+//! The normal update of [`super::update`], four pairs at a time (2D and 3D: it has
+//! only scalars).
+//!
+//! As in `kinematics_lanes`: each value goes through the same floating-point
+//! operations, in the same order, as in the one-pair loop, so the results are the same
+//! bit for bit (tested). Processors without AVX2 and other architectures use the
+//! one-pair loop.
+
+use super::pair_class::PairConstants;
+use crate::material::SplitConstants;
+use crate::math::Real;
+
+/// Read-only inputs of the pass.
+pub(super) struct Shared<'a> {
+    /// Automata of each pair.
+    pub ij: &'a [[u32; 2]],
+    /// Whether each pair transmits force.
+    pub active: &'a [bool],
+    /// Constants class of each pair.
+    pub class: &'a [u32],
+    /// Constants of each class.
+    pub rows: &'a [PairConstants],
+    /// Material of each automaton.
+    pub material: &'a [u16],
+    /// Split constants of each material.
+    pub consts: &'a [SplitConstants],
+    /// Pivot increment of each automaton, Pa.
+    pub dpivot: &'a [Real],
+    /// Distance increment of each pair, m.
+    pub dr: &'a [Real],
+}
+
+/// Updates the pairs that transmit force among the leading multiple of four pairs of
+/// the chunk of pairs `base..` (normal force `sigma`, Pa, and lever arm `lever`, m),
+/// adding their normal work to `work` in pair order; returns how many pairs it covered
+/// (the caller does the rest).
+pub(super) fn run(
+    s: &Shared,
+    base: usize,
+    sigma: &mut [Real],
+    lever: &mut [Real],
+    work: &mut Real,
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if super::kinematics_lanes::has_avx2() {
+        // SAFETY: the processor has AVX2.
+        return unsafe { avx2::run(s, base, sigma, lever, work) };
+    }
+    let _ = (s, base, sigma, lever, work);
+    0
+}
+
+/// The AVX2 kernel.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::super::lanes::{F, W};
+    use super::Shared;
+    use crate::material::SplitConstants;
+    use crate::math::Real;
+    use crate::solver::pair_class::PairConstants;
+    use std::array::from_fn;
+
+    /// The groups of four pairs, with AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn run(
+        s: &Shared,
+        base: usize,
+        sigma: &mut [Real],
+        lever: &mut [Real],
+        work: &mut Real,
+    ) -> usize {
+        let n = sigma.len() / W * W;
+        for g in (0..n).step_by(W) {
+            let k0 = base + g;
+            let on: [bool; W] = from_fn(|l| s.active[k0 + l]);
+            if !on.contains(&true) {
+                continue;
+            }
+            let i: [usize; W] = from_fn(|l| s.ij[k0 + l][0] as usize);
+            let j: [usize; W] = from_fn(|l| s.ij[k0 + l][1] as usize);
+            let ci: [&SplitConstants; W] = i.map(|a| &s.consts[s.material[a] as usize]);
+            let cj: [&SplitConstants; W] = j.map(|a| &s.consts[s.material[a] as usize]);
+            let pc: [&PairConstants; W] = from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
+            let dr = F::new(from_fn(|l| s.dr[k0 + l]));
+            let pi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| s.dpivot[a]));
+            let pj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| s.dpivot[a]));
+            let w = F::new(pc.map(|p| p.weight));
+            // `update::normal_increment`.
+            let ds = dr / F::new(pc.map(|p| p.compliance)) + w * pi + (F::splat(1.0) - w) * pj;
+            let s_old = F::new(from_fn(|l| sigma[g + l]));
+            let s_new = s_old + ds;
+            let lever_new = F::new(from_fn(|l| lever[g + l]))
+                + F::new(pc.map(|p| p.q0[0])) * (ds - pi) / F::new(ci.map(|x| x.two_g));
+            let pair_work = F::new(pc.map(|p| p.area)) * (F::splat(0.5) * (s_old + s_new) * dr);
+            let (s_new, lever_new, pair_work) =
+                (s_new.lanes(), lever_new.lanes(), pair_work.lanes());
+            for l in 0..W {
+                if on[l] {
+                    sigma[g + l] = s_new[l];
+                    lever[g + l] = lever_new[l];
+                    *work += pair_work[l];
+                }
+            }
+        }
+        n
+    }
+}
