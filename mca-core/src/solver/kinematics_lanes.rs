@@ -62,22 +62,12 @@ pub(super) struct Chunk<'a> {
 /// `work` in pair order; returns how many pairs it updated (the caller does the rest).
 pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
     #[cfg(target_arch = "x86_64")]
-    if has_avx2() {
+    if super::lanes::has_avx2() {
         // SAFETY: the processor has AVX2.
         return unsafe { avx2::run(s, c, work) };
     }
     let _ = (s, c, work);
     0
-}
-
-/// Whether the processor has AVX2 (detected once, then cached by the standard library).
-#[inline]
-#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-pub(super) fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    return std::arch::is_x86_feature_detected!("avx2");
-    #[cfg(not(target_arch = "x86_64"))]
-    false
 }
 
 /// The AVX2 kernel.

@@ -1,5 +1,5 @@
 //! Four `f64` lanes in AVX2 registers, for the pair passes that update four pairs at a
-//! time (`kinematics_lanes`, `plastic_split_lanes`).
+//! time (`kinematics_lanes`, `update_lanes`).
 //!
 //! Every operation is one IEEE operation per lane (add, subtract, multiply, divide,
 //! square root, compare, select, sign flip), so a lane gives the bits of the same
@@ -203,20 +203,6 @@ impl V {
     pub(super) fn load(at: &[[Real; 3]]) -> V {
         V::gather(at, [0, 1, 2, 3])
     }
-    /// The components by lane: `[x, y, z]`, each `[Real; W]`.
-    #[inline(always)]
-    pub(super) fn to_lanes(self) -> [[Real; W]; 3] {
-        [self.x.lanes(), self.y.lanes(), self.z.lanes()]
-    }
-    /// The vectors of components by lane (as [`V::to_lanes`] gives them).
-    #[inline(always)]
-    pub(super) fn from_lanes([x, y, z]: [[Real; W]; 3]) -> V {
-        V {
-            x: F::new(x),
-            y: F::new(y),
-            z: F::new(z),
-        }
-    }
     /// Writes the vectors to `at[0..W]`.
     #[inline(always)]
     pub(super) fn store(self, at: &mut [[Real; 3]]) {
@@ -225,4 +211,10 @@ impl V {
             *v = [x[l], y[l], z[l]];
         }
     }
+}
+
+/// Whether the processor has AVX2 (detected once, then cached by the standard library).
+#[inline]
+pub(super) fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
 }

@@ -27,7 +27,6 @@ mod pair_class;
 mod par;
 mod plastic;
 mod plastic_split;
-mod plastic_split_lanes;
 pub mod rigid;
 mod stability;
 mod state;
@@ -136,8 +135,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     // Search for new contacts (formulation 9.2).
     contacts: contact_search::ContactSearch<D>,
     // Whether the pair passes update four pairs at a time where the processor can (the
-    // kinematics and the plastic re-split in 3D, the normal update in 2D and 3D; the
-    // same results; off only to test that).
+    // kinematics in 3D, the normal update in 2D and 3D; the same results; off only to
+    // test that).
     lane_passes: bool,
 }
 

@@ -12,7 +12,6 @@
 
 use super::par::{ordered_sum, CHUNK};
 use super::plastic::{StartValues, NO_START};
-use super::plastic_split_lanes as lanes;
 use super::update::{couple_increment, normal_increment};
 use super::Solver;
 use crate::math::{Dim, VectorSpace};
@@ -35,26 +34,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
         let pivot3 = &w.pivot3;
         let (dr_all, dl_all, normal) = (&p.dr, &p.dl, &p.normal);
-        // 3D: four pairs at a time (`plastic_split_lanes`).
-        let lanes = match (D::xyz(dl_all), D::xyz(normal), D::ang_xyz(&au.angvel)) {
-            (Some(dl), Some(normal), Some(angvel)) if self.lane_passes => Some(lanes::Shared {
-                ij,
-                active,
-                class,
-                rows,
-                rf,
-                material: &au.material,
-                consts,
-                dpivot: &au.dpivot,
-                pivot3,
-                dr: dr_all,
-                dl,
-                normal,
-                angvel,
-                dt,
-            }),
-            _ => None,
-        };
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
             p.sigma.par_chunks_mut(CHUNK),
@@ -69,22 +48,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .map(|(chunk, (sigma, lever, tau, couple, slot, starts))| {
                 let base = chunk * CHUNK;
                 let mut work = 0.0;
-                let mut done = 0;
-                if let (Some(shared), Some(tau), Some(couple)) =
-                    (&lanes, D::xyz_mut(tau), D::ang_xyz_mut(couple))
-                {
-                    let mut chunk = lanes::Chunk {
-                        base,
-                        sigma,
-                        lever,
-                        tau,
-                        couple,
-                        slot,
-                        starts,
-                    };
-                    done = lanes::run(shared, &mut chunk, &mut work);
-                }
-                for l in done..sigma.len() {
+                for l in 0..sigma.len() {
                     let k = base + l;
                     if !active[k] {
                         continue;
@@ -118,7 +82,14 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             couple0: couple[l] - dm_el,
                             pair: k as u32,
                         };
-                        slot[l] = push_start(starts, sv, sigma.len());
+                        if starts.len() == starts.capacity() {
+                            // Geometric growth (few reallocations while the plastic zone
+                            // grows), never beyond one entry per pair of the chunk.
+                            let want = (2 * starts.len()).max(16).min(sigma.len());
+                            starts.reserve_exact(want - starts.len());
+                        }
+                        slot[l] = starts.len() as u32;
+                        starts.push(sv);
                         sv
                     } else {
                         starts[slot[l] as usize]
@@ -146,21 +117,4 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.energy.pair_work += ordered_sum(&parts);
         self.chunk_sums = parts;
     }
-}
-
-/// Appends the start-of-step values of a pair to its chunk's list (of a chunk of
-/// `chunk_len` pairs) and returns their index. The list grows geometrically (few
-/// reallocations while the plastic zone grows), never beyond one entry per pair.
-#[inline]
-pub(super) fn push_start<D: Dim>(
-    starts: &mut Vec<StartValues<D>>,
-    sv: StartValues<D>,
-    chunk_len: usize,
-) -> u32 {
-    if starts.len() == starts.capacity() {
-        let want = (2 * starts.len()).max(16).min(chunk_len);
-        starts.reserve_exact(want - starts.len());
-    }
-    starts.push(sv);
-    (starts.len() - 1) as u32
 }

@@ -190,7 +190,7 @@ fn assert_same_bits<S: SwitchingCriterion<D3>>(
     assert_eq!(a.energy, b.energy, "energy, {case}");
 }
 
-/// The pair kinematics and the plastic re-split four pairs at a time (AVX2, where the
+/// The pair kinematics and the normal update four pairs at a time (AVX2, where the
 /// processor has it) give the same bits as the one-pair loops: forces, shear, couples,
 /// normals, distances, plastic states and motion, elastic and yielding, with a chunk
 /// tail that is not a multiple of four.

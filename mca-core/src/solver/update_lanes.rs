@@ -42,7 +42,7 @@ pub(super) fn run(
     work: &mut Real,
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
-    if super::kinematics_lanes::has_avx2() {
+    if super::lanes::has_avx2() {
         // SAFETY: the processor has AVX2.
         return unsafe { avx2::run(s, base, sigma, lever, work) };
     }
