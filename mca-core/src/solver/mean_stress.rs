@@ -23,6 +23,7 @@ use crate::math::{Dim, Real};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// Scratch of the pivot solve, reused every step.
 #[derive(Clone, Debug, Default)]
@@ -34,8 +35,11 @@ pub(super) struct PivotWork {
     /// Next iterate, Pa.
     next: Vec<Real>,
     /// Off-diagonal coefficient `a_ij w_j c_j` per incidence entry (0 for pairs that
-    /// transmit no force).
+    /// transmit no force); empty while `table` holds them.
     coef: Vec<Real>,
+    /// The coefficients kept between steps, as distinct values and a 16-bit index per
+    /// incidence entry (empty while `coef` holds them).
+    table: CoefTable,
     /// Neighbour automaton per incidence entry.
     other: Vec<u32>,
     /// Sum of the off-diagonal coefficients of each automaton, kept between steps when
@@ -53,6 +57,7 @@ impl PivotWork {
             diag: vec![0.0; n],
             next: vec![0.0; n],
             coef: Vec::new(),
+            table: CoefTable::default(),
             other: Vec::new(),
             off: Vec::new(),
             fresh: false,
@@ -68,6 +73,7 @@ impl PivotWork {
             + self.off.capacity())
             * size_of::<Real>()
             + self.other.capacity() * size_of::<u32>()
+            + self.table.heap_bytes()
     }
 }
 
@@ -93,6 +99,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             w.rhs.resize(n, 0.0);
             w.diag.resize(n, 0.0);
             w.next.resize(n, 0.0);
+            w.table = CoefTable::default();
             w.coef.resize(ne, 0.0);
             w.other.resize(ne, 0);
             w.off.resize(if keep { n } else { 0 }, 0.0);
@@ -175,6 +182,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         };
                     }
                 });
+            if keep {
+                if let Some(table) = CoefTable::of(&w.coef) {
+                    w.table = table;
+                    w.coef = Vec::new();
+                }
+            }
         }
         let w = &mut self.pivot_work;
         std::mem::swap(&mut self.automata.dpivot, &mut w.next);
@@ -243,12 +256,49 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// change and the largest new value, Pa.
     fn sweep(&mut self, solved: bool) -> (Real, Real) {
         let w = &mut self.pivot_work;
+        let m = SweepMatrix {
+            offsets: &self.incidence.offsets,
+            rhs: &w.rhs,
+            diag: &w.diag,
+            other: &w.other,
+        };
         let dp = &self.automata.dpivot;
-        let offsets = &self.incidence.offsets;
-        let (rhs, diag, coef, other) = (&w.rhs, &w.diag, &w.coef, &w.other);
-        let (change, scale) = w
-            .next
-            .par_chunks_mut(CHUNK)
+        let (change, scale) = if w.table.index.is_empty() {
+            m.sweep(solved, dp, &mut w.next, &w.coef[..])
+        } else {
+            m.sweep(solved, dp, &mut w.next, &w.table)
+        };
+        std::mem::swap(&mut self.automata.dpivot, &mut w.next);
+        (change, scale)
+    }
+}
+
+/// What a sweep reads besides the coefficients.
+struct SweepMatrix<'a> {
+    offsets: &'a [u32],
+    rhs: &'a [Real],
+    diag: &'a [Real],
+    other: &'a [u32],
+}
+
+impl SweepMatrix<'_> {
+    /// One sweep from `dp` into `next` with the off-diagonal coefficients `coef`;
+    /// returns the largest change and the largest new value, Pa.
+    #[inline(always)]
+    fn sweep(
+        &self,
+        solved: bool,
+        dp: &[Real],
+        next: &mut [Real],
+        coef: &(impl Coefficients + ?Sized),
+    ) -> (Real, Real) {
+        let SweepMatrix {
+            offsets,
+            rhs,
+            diag,
+            other,
+        } = *self;
+        next.par_chunks_mut(CHUNK)
             .enumerate()
             .map(|(c, out)| {
                 let base = c * CHUNK;
@@ -257,10 +307,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 for (l, o) in out.iter_mut().enumerate() {
                     let a = base + l;
                     let (lo, hi) = (offsets[a] as usize, offsets[a + 1] as usize);
-                    let mut s = 0.0;
-                    for (cf, &j) in coef[lo..hi].iter().zip(&other[lo..hi]) {
-                        s += cf * dp[j as usize];
-                    }
+                    let s = coef.row_dot(lo..hi, &other[lo..hi], dp);
                     let next = if solved {
                         (rhs[a] + s) / (1.0 - diag[a])
                     } else {
@@ -272,8 +319,101 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 }
                 (change, scale)
             })
-            .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
-        std::mem::swap(&mut self.automata.dpivot, &mut w.next);
-        (change, scale)
+            .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)))
+    }
+}
+
+/// Off-diagonal coefficients by incidence entry.
+trait Coefficients: Sync {
+    /// `sum_e coef_e dp[other_e]` over the entries `range` (in order), Pa.
+    fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real;
+}
+
+impl Coefficients for [Real] {
+    #[inline(always)]
+    fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
+        let mut s = 0.0;
+        for (cf, &j) in self[range].iter().zip(other) {
+            s += cf * dp[j as usize];
+        }
+        s
+    }
+}
+
+impl Coefficients for CoefTable {
+    #[inline(always)]
+    fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
+        let mut s = 0.0;
+        for (&i, &j) in self.index[range].iter().zip(other) {
+            s += self.values[i as usize] * dp[j as usize];
+        }
+        s
+    }
+}
+
+/// Coefficients kept between steps as their distinct values (bit for bit) and a 16-bit
+/// index per incidence entry: a lattice block has a handful of distinct coefficients, so
+/// each sweep streams 2 bytes an entry instead of 8.
+#[derive(Clone, Debug, Default)]
+struct CoefTable {
+    /// The distinct coefficients.
+    values: Vec<Real>,
+    /// Index into `values` per incidence entry.
+    index: Vec<u16>,
+}
+
+impl CoefTable {
+    /// The table of `coef`, or `None` when it has more distinct values than a 16-bit
+    /// index reaches.
+    fn of(coef: &[Real]) -> Option<Self> {
+        let mut values = Vec::new();
+        let mut slot: HashMap<u64, u16> = HashMap::new();
+        let mut index = Vec::with_capacity(coef.len());
+        let mut last: Option<(u64, u16)> = None;
+        for c in coef {
+            let bits = c.to_bits();
+            let i = match last {
+                Some((b, i)) if b == bits => i,
+                _ => match slot.get(&bits) {
+                    Some(&i) => i,
+                    None => {
+                        let i = u16::try_from(values.len()).ok()?;
+                        values.push(*c);
+                        slot.insert(bits, i);
+                        i
+                    }
+                },
+            };
+            last = Some((bits, i));
+            index.push(i);
+        }
+        Some(CoefTable { values, index })
+    }
+
+    /// Heap bytes, bytes.
+    fn heap_bytes(&self) -> usize {
+        self.values.capacity() * size_of::<Real>() + self.index.capacity() * size_of::<u16>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coefficient_table_keeps_every_bit_and_gives_up_past_16_bits() {
+        let coef = [1.5, -0.0, 0.0, 1.5, 2.0e-9, -0.0, 1.5];
+        let t = CoefTable::of(&coef).expect("seven values fit");
+        assert_eq!(t.values.len(), 4);
+        for (c, &i) in coef.iter().zip(&t.index) {
+            assert_eq!(t.values[i as usize].to_bits(), c.to_bits());
+        }
+        let dp = [3.0, 5.0, 7.0];
+        let other = [2, 0, 1, 1, 0, 2, 0];
+        let full = coef[..].row_dot(0..7, &other, &dp);
+        assert_eq!(t.row_dot(0..7, &other, &dp).to_bits(), full.to_bits());
+        let many: Vec<Real> = (0..=u16::MAX as u32 + 1).map(Real::from).collect();
+        assert!(CoefTable::of(&many).is_none());
+        assert!(CoefTable::of(&many[..many.len() - 1]).is_some());
     }
 }
