@@ -19,7 +19,8 @@ use mca_core::material::{IsotropicElastic, StressMode};
 use mca_core::math::{Dim, SymTensor, D2, D3};
 use mca_core::packing::Packing;
 use mca_core::response::ResponseFunction;
-use mca_core::solver::{PlasticIteration, Profile, VelocityBc};
+use mca_core::solver::{PlasticIteration, Profile, Solver, VelocityBc};
+use mca_core::switching::Never;
 use mca_lattice::{Fcc, Hexagonal, Shape, SpecimenBuilder};
 use mca_models::plastic::{HardeningSlope, LinearHardening, VonMisesWilkins};
 use mca_tests::{damped_solver, end_layers};
@@ -63,29 +64,7 @@ fn worst_excess_with<D: Dim>(
     steps: u64,
     plastic: PlasticIteration,
 ) -> (f64, f64) {
-    let mut s = damped_solver(packing, model, mode);
-    s.config.plastic = plastic;
-    let (bottom, top) = end_layers(packing);
-    let dt = s.config.dt;
-    let ramp = |v: f64| Some(Profile::Table(vec![[0.0, 0.0], [50.0 * dt, v]]));
-    let fixed: Vec<Option<Profile>> = (0..D::N).map(|_| Some(Profile::Constant(0.0))).collect();
-    let mut moving: Vec<Option<Profile>> = (0..D::N).map(|_| None).collect();
-    moving[0] = ramp(vx);
-    moving[1] = ramp(vy);
-    s.add_velocity_bc(VelocityBc {
-        name: "bottom".into(),
-        group: bottom,
-        components: fixed,
-        fix_rotation: false,
-    })
-    .unwrap();
-    s.add_velocity_bc(VelocityBc {
-        name: "top".into(),
-        group: top,
-        components: moving,
-        fix_rotation: false,
-    })
-    .unwrap();
+    let mut s = loaded(packing, model, mode, vy, vx, plastic);
     let (mut worst, mut eps_p): (f64, f64) = (0.0, 0.0);
     for _ in 0..steps {
         s.advance().unwrap();
@@ -110,6 +89,42 @@ fn worst_excess_with<D: Dim>(
         t.max_plastic_passes
     );
     (worst, eps_p)
+}
+
+/// A damped solver of `packing` with its bottom layer fixed and its top layer pulled
+/// (or pushed) at `vy` and sheared at `vx` (m/s), both ramped up over 50 steps.
+fn loaded<D: Dim>(
+    packing: &Packing<D>,
+    model: Model,
+    mode: StressMode,
+    vy: f64,
+    vx: f64,
+    plastic: PlasticIteration,
+) -> Solver<D, Model, Never> {
+    let mut s = damped_solver(packing, model, mode);
+    s.config.plastic = plastic;
+    let (bottom, top) = end_layers(packing);
+    let dt = s.config.dt;
+    let ramp = |v: f64| Some(Profile::Table(vec![[0.0, 0.0], [50.0 * dt, v]]));
+    let fixed: Vec<Option<Profile>> = (0..D::N).map(|_| Some(Profile::Constant(0.0))).collect();
+    let mut moving: Vec<Option<Profile>> = (0..D::N).map(|_| None).collect();
+    moving[0] = ramp(vx);
+    moving[1] = ramp(vy);
+    s.add_velocity_bc(VelocityBc {
+        name: "bottom".into(),
+        group: bottom,
+        components: fixed,
+        fix_rotation: false,
+    })
+    .unwrap();
+    s.add_velocity_bc(VelocityBc {
+        name: "top".into(),
+        group: top,
+        components: moving,
+        fix_rotation: false,
+    })
+    .unwrap();
+    s
 }
 
 fn model(young: f64, sy: f64, h: f64) -> Model {
@@ -190,14 +205,84 @@ fn single_corrector_pass_leaves_the_surface() {
     assert!(c3 <= tol() && c2 <= tol(), "{c3:e} {c2:e}");
 }
 
+/// The predicted start of the corrector (`PlasticIteration::predict`) moves where the
+/// iteration starts, not where it ends: a 3D block pulled into plastic flow for 400
+/// steps, converged to `tol = 1e-9` with and without the prediction, ends with the
+/// same equivalent stresses and plastic strains to 1e-8 (relative), and the
+/// prediction saves passes.
+#[test]
+fn predicted_start_keeps_the_converged_state_and_saves_passes() {
+    let fcc = Fcc::new(1e-3).unwrap();
+    let p = SpecimenBuilder::<D3>::new(
+        &fcc,
+        Shape::cuboid([0.0; 3].into(), [4e-3, 6e-3, 4e-3].into()),
+    )
+    .build()
+    .unwrap();
+    let run = |predict: bool| {
+        let plastic = PlasticIteration {
+            tol: 1e-9,
+            predict,
+            ..PlasticIteration::default()
+        };
+        let mut s = loaded(
+            &p,
+            model(70e9, 100e6, 2e9),
+            StressMode::ThreeD,
+            6.0,
+            0.0,
+            plastic,
+        );
+        for _ in 0..400 {
+            s.advance().unwrap();
+        }
+        let vm: Vec<f64> = (0..s.automata.owned)
+            .map(|a| s.stress_of(a).von_mises())
+            .collect();
+        let eps_p: Vec<f64> = s.automata.state.iter().map(|st| st.eps_p).collect();
+        let t = &s.timers;
+        (
+            vm,
+            eps_p,
+            t.plastic_passes,
+            t.plastic_steps,
+            t.max_plastic_passes,
+        )
+    };
+    let (vm_a, ep_a, passes_a, steps_a, max_a) = run(true);
+    let (vm_b, ep_b, passes_b, steps_b, max_b) = run(false);
+    let worst = |a: &[f64], b: &[f64]| {
+        let scale = b.iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+        a.iter()
+            .zip(b)
+            .fold(0.0, |m: f64, (x, y)| m.max((x - y).abs()))
+            / scale
+    };
+    let (d_vm, d_ep) = (worst(&vm_a, &vm_b), worst(&ep_a, &ep_b));
+    eprintln!(
+        "predicted: {passes_a} passes in {steps_a} yielding steps (max {max_a}); \
+         from M_0: {passes_b} in {steps_b} (max {max_b}); \
+         difference: sigma_vm {d_vm:.2e}, eps_p {d_ep:.2e}"
+    );
+    assert!(
+        steps_b > 100,
+        "the block hardly yielded: {steps_b} yielding steps"
+    );
+    assert!(max_a < 50 && max_b < 50, "a step hit the pass cap");
+    assert!(d_vm <= 1e-8 && d_ep <= 1e-8, "{d_vm:e} {d_ep:e}");
+    assert!(
+        (passes_a as f64) < 0.8 * passes_b as f64,
+        "{passes_a} against {passes_b} passes"
+    );
+}
+
 /// Newton's third law through the consistent return: a free, undamped 3D block with
 /// random velocities and spins and a low yield stress flows plastically while its
 /// linear momentum stays at its initial value to round-off (one shared force per pair
 /// in every corrector pass).
 #[test]
 fn yielding_free_block_keeps_its_momentum() {
-    use mca_core::solver::{Solver, SolverConfig};
-    use mca_core::switching::Never;
+    use mca_core::solver::SolverConfig;
     let fcc = Fcc::new(1e-3).unwrap();
     let p = SpecimenBuilder::<D3>::new(&fcc, Shape::cuboid([0.0; 3].into(), [5e-3; 3].into()))
         .build()

@@ -308,6 +308,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         };
         w.f64s("automata.state", width, state);
         w.put("automata.broken", 1, ColumnData::U32(a.broken.clone()));
+        if !self.plastic_work.return_ratio.is_empty() {
+            let ratio = &self.plastic_work.return_ratio;
+            w.f64s("plastic.return_ratio", 1, ratio.clone());
+        }
         // Pairs.
         w.put(
             "pairs.ij",
@@ -572,6 +576,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 "it holds more rigid bodies than the scene's {nb}"
             )));
         }
+        // The corrector's predictor (1 without it: checkpoints from before it existed).
+        let return_ratio = match snap.column("plastic.return_ratio") {
+            Some(_) if R::HAS_CORRECTION => one("plastic.return_ratio")?,
+            _ if R::HAS_CORRECTION => vec![1.0; n],
+            _ => Vec::new(),
+        };
         let time = r.f64s("time", 1, 1)?[0];
         let step = r.u64s("step", 1, 1)?[0];
         let last_sweeps = r.u32s("last_sweeps", 1, 1)?[0];
@@ -592,6 +602,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.contacts.builds = builds;
         self.reactions = reactions;
         self.rigid.bodies = bodies;
+        self.plastic_work.return_ratio = return_ratio;
         self.time = time;
         self.step = step;
         self.last_sweeps = last_sweeps;

@@ -69,6 +69,11 @@ pub struct PlasticIteration {
     /// Corrector passes (pair re-split, gather, return) at most per step; 1 is the
     /// single corrector pass of formulation 6.3.
     pub max_passes: u32,
+    /// Start the first re-split of a step from the factor predicted with each
+    /// automaton's last converged ratio `(1 - M) / (1 - M_0)` instead of its pass-0 factor
+    /// `M_0` (only with `max_passes > 1`). It changes where the iteration starts, not
+    /// its fixed point: the converged state agrees within `tol`, in fewer passes.
+    pub predict: bool,
 }
 
 impl Default for PlasticIteration {
@@ -76,6 +81,7 @@ impl Default for PlasticIteration {
         PlasticIteration {
             tol: 1e-6,
             max_passes: 50,
+            predict: true,
         }
     }
 }
