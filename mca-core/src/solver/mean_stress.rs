@@ -14,7 +14,10 @@
 //! Without switching (pairs never start or stop transmitting force) the coefficients
 //! and the diagonal are the same every step: the first step stores them and each
 //! further step only gathers the right-hand side, with `a_ij` recomputed from the pair
-//! constants (the same operations as the first step, so the same values).
+//! constants (the same operations as the first step, so the same values). Such kept
+//! coefficients are stored as their distinct values and a 16-bit index per entry
+//! (`CoefTable`; a lattice block has a handful of distinct values), 6 bytes an entry
+//! with the neighbour index instead of 12.
 
 use super::config::MeanStressScheme;
 use super::par::{DisjointSlice, CHUNK};
