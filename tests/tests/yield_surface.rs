@@ -127,6 +127,17 @@ fn loaded<D: Dim>(
     s
 }
 
+/// The 4 x 6 x 4 mm FCC block (spacing 1 mm) of the 3D cases.
+fn fcc_block() -> Packing<D3> {
+    let fcc = Fcc::new(1e-3).unwrap();
+    SpecimenBuilder::<D3>::new(
+        &fcc,
+        Shape::cuboid([0.0; 3].into(), [4e-3, 6e-3, 4e-3].into()),
+    )
+    .build()
+    .unwrap()
+}
+
 fn model(young: f64, sy: f64, h: f64) -> Model {
     let el = IsotropicElastic::new(young, 0.3, 2700.0).unwrap();
     VonMisesWilkins::single(
@@ -147,10 +158,7 @@ proptest! {
         // the x-y plane (tension, compression, shear and mixes).
         let v = 6.0 * sy / 100e6;
         let (vy, vx) = (v * theta.cos(), v * theta.sin());
-        let fcc = Fcc::new(1e-3).unwrap();
-        let p = SpecimenBuilder::<D3>::new(&fcc, Shape::cuboid([0.0; 3].into(), [4e-3, 6e-3, 4e-3].into()))
-            .build()
-            .unwrap();
+        let p = fcc_block();
         let (worst, eps_p) = worst_excess(&p, model(70e9, sy, h), StressMode::ThreeD, vy, vx, 400);
         eprintln!("3d: worst excess {worst:.3e}, max eps_p {eps_p:.2e}");
         prop_assert!(eps_p > 0.0, "the specimen did not yield");
@@ -184,13 +192,7 @@ fn single_corrector_pass_leaves_the_surface() {
         max_passes: 1,
         ..PlasticIteration::default()
     };
-    let fcc = Fcc::new(1e-3).unwrap();
-    let p3 = SpecimenBuilder::<D3>::new(
-        &fcc,
-        Shape::cuboid([0.0; 3].into(), [4e-3, 6e-3, 4e-3].into()),
-    )
-    .build()
-    .unwrap();
+    let p3 = fcc_block();
     let hex = Hexagonal::new(1e-3, 1e-3).unwrap();
     let p2 = SpecimenBuilder::<D2>::new(&hex, Shape::cuboid([0.0; 2].into(), [6e-3, 8e-3].into()))
         .build()
@@ -212,13 +214,7 @@ fn single_corrector_pass_leaves_the_surface() {
 /// prediction saves passes.
 #[test]
 fn predicted_start_keeps_the_converged_state_and_saves_passes() {
-    let fcc = Fcc::new(1e-3).unwrap();
-    let p = SpecimenBuilder::<D3>::new(
-        &fcc,
-        Shape::cuboid([0.0; 3].into(), [4e-3, 6e-3, 4e-3].into()),
-    )
-    .build()
-    .unwrap();
+    let p = fcc_block();
     let run = |predict: bool| {
         let plastic = PlasticIteration {
             tol: 1e-9,
