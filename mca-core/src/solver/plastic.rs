@@ -30,17 +30,21 @@
 //!    `p_3 = mean(T_i)` and the plain update `g_i`, the `M` for which the gathered
 //!    deviator `dev(p_3 F) + M dev(T_i - p_3 F)` has the returned magnitude
 //!    (`g = M_rr` for a complete neighbourhood; a quadratic in `M` at free surfaces,
-//!    where `dev F != 0`), mix it with the previous pass (Anderson(1):
-//!    `M + f - gamma (dM + df)`, `f = g - M`, one coefficient `gamma = df.f / df.df`
-//!    for all yielding automata), and go to 1.
+//!    where `dev F != 0`), mix it with the two previous passes (Anderson(2):
+//!    `M + f - gamma_1 (dM_1 + df_1) - gamma_2 (dM_2 + df_2)`, `f = g - M`,
+//!    `df_1 = f - f'`, `df_2 = f' - f''` and `dM` alike over the last passes, with the
+//!    two coefficients shared by all yielding automata: the least-squares `gamma` of
+//!    `|f - gamma_1 df_1 - gamma_2 df_2|`, one coefficient `df_1.f / df_1.df_1` after a
+//!    single previous pass or when the 2 x 2 system is singular), and go to 1.
 //!
 //! Convergence: the fixed point is contracting but slowly (measured factor 0.6-0.8 per
 //! plain pass on coarse specimens: a face between a yielding and an elastic side is out
 //! of balance by `(1 - M) sigma^n`, a whole-stress quantity, so the re-split moves a
 //! strain comparable to the step's increment, and the neighbours' factors follow).
-//! The Anderson mixing about halves the passes: 10-18 per yielding step on average
-//! for `tol = 1e-6` on the yield-surface property test (plain: 14-35). `tol = 1e-10`
-//! is reached in about 40 passes.
+//! The Anderson(1) mixing about halved the passes: 10-18 per yielding step on average
+//! for `tol = 1e-6` on the yield-surface property test (plain: 14-35); the second
+//! history entry saves a further 11-16 % on the bench blocks (8.3 -> 7.4 and 14.1 ->
+//! 11.8 passes with the predicted start).
 //!
 //! Why a single pass is not enough: where neighbours yield differently (`M_i != M_j`)
 //! the re-split moves face deformation to the weaker side, so the trial stress that
@@ -101,9 +105,11 @@ pub(super) struct PlasticWork<D: Dim, St> {
     pub(super) pivot3: Vec<Real>,
     /// Next `M` and `p_3` (Pa) of each owned automaton.
     pub(super) next: Vec<(Real, Real)>,
-    /// Anderson history of each owned automaton: `M`, its plain-update difference
+    /// Anderson history of each owned automaton (the last pass): `M`, its plain-update difference
     /// `f = g - M` and the pass (of `pass_clock`) they are from.
     pub(super) history: Vec<(Real, Real, u64)>,
+    /// The entry of `history` of the pass before.
+    pub(super) history2: Vec<(Real, Real, u64)>,
     /// Running count of corrector passes (the Anderson history's clock).
     pub(super) pass_clock: u64,
     /// Face frame `F_i` of the last gather.
@@ -117,8 +123,9 @@ pub(super) struct PlasticWork<D: Dim, St> {
     /// this step, in the order they were first re-split. Only pairs touching a yielding
     /// automaton have one.
     pub(super) starts: Vec<Vec<StartValues<D>>>,
-    /// Per-chunk largest residual and the two sums of the Anderson coefficient.
-    pub(super) residual: Vec<[Real; 3]>,
+    /// Per chunk: the largest residual and the five sums of the Anderson coefficients
+    /// (`df_1.f`, `df_1.df_1`, `df_1.df_2`, `df_2.df_2`, `df_2.f`).
+    pub(super) residual: Vec<[Real; 6]>,
     /// Pass-0 factor `M_0` of each owned automaton in this step.
     pub(super) m0: Vec<Real>,
     /// Per owned automaton: the ratio `(1 - M) / (1 - M_0)` of its converged to its
@@ -137,6 +144,7 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             pivot3: vec![0.0; n],
             next: vec![(1.0, 0.0); n],
             history: vec![(1.0, 0.0, 0); n],
+            history2: vec![(1.0, 0.0, 0); n],
             // Starts at 1: a zero stamp (a fresh or restored solver) never counts as
             // the previous pass, so the mixing only uses passes of the same step.
             pass_clock: 1,
@@ -167,6 +175,7 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
         self.pivot3.resize(n, 0.0);
         self.next.resize(n, (1.0, 0.0));
         self.history.resize(n, (1.0, 0.0, 0));
+        self.history2.resize(n, (1.0, 0.0, 0));
         self.frame.resize(n, D::Sym::default());
         self.affected.resize(n, false);
         self.slot.resize(m, NO_START);
@@ -189,6 +198,7 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             + cap(&self.pivot3)
             + cap(&self.next)
             + cap(&self.history)
+            + cap(&self.history2)
             + cap(&self.frame)
             + cap(&self.affected)
             + cap(&self.slot)
@@ -381,8 +391,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Steps 3-4 for every owned automaton with a re-split pair: consistent trial,
     /// return from the start-of-step state (written to `automata.state`), residual, and
     /// the plain update `(M, p_3)` into the scratch. Returns the largest residual and
-    /// the Anderson coefficient of the update (`commit_return`).
-    fn consistent_return(&mut self) -> (Real, Real) {
+    /// the two Anderson coefficients of the update (`commit_return`).
+    fn consistent_return(&mut self) -> (Real, [Real; 2]) {
         let dt = self.config.dt;
         let zz = self.config.mode.has_virtual_zz();
         let au = &mut self.automata;
@@ -390,6 +400,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let owned = au.owned;
         let response = &self.response;
         let (material, stress, rf) = (&au.material, &au.stress, &au.return_factor);
+        let history2 = &w.history2;
         let (state0, szz_trial, pivot3, frame, affected, history) = (
             &w.state0,
             &w.szz_trial,
@@ -410,6 +421,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .map(|(c, (state, next))| {
                 let base = c * CHUNK;
                 let (mut worst, mut ff, mut dd): (Real, Real, Real) = (0.0, 0.0, 0.0);
+                let (mut a12, mut a22, mut b2): (Real, Real, Real) = (0.0, 0.0, 0.0);
                 for l in 0..state.len() {
                     let a = base + l;
                     if !affected[a] {
@@ -448,18 +460,37 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let df = (g - m) - f_prev;
                         ff += df * (g - m);
                         dd += df * df;
+                        let (_, f2, at2) = history2[a];
+                        if at2 + 2 == clock {
+                            let df2 = f_prev - f2;
+                            a12 += df * df2;
+                            a22 += df2 * df2;
+                            b2 += df2 * (g - m);
+                        }
                     }
                     next[l] = (g, p3n);
                 }
-                [worst, ff, dd]
+                [worst, ff, dd, a12, a22, b2]
             })
             .collect_into_vec(&mut parts);
         let worst = parts.iter().fold(0.0, |x: Real, p| x.max(p[0]));
-        let (ff, dd) = parts
-            .iter()
-            .fold((0.0, 0.0), |x, p| (x.0 + p[1], x.1 + p[2]));
+        let mut sum = [0.0; 6];
+        for p in &parts {
+            for q in 1..6 {
+                sum[q] += p[q];
+            }
+        }
+        let [_, b1, a11, a12, a22, b2] = sum;
         w.residual = parts;
-        (worst, if dd > 0.0 { ff / dd } else { 0.0 })
+        let det = a11 * a22 - a12 * a12;
+        let gamma = if a22 > 0.0 && det > 1e-10 * a11 * a22 {
+            [(b1 * a22 - b2 * a12) / det, (a11 * b2 - a12 * b1) / det]
+        } else if a11 > 0.0 {
+            [b1 / a11, 0.0]
+        } else {
+            [0.0, 0.0]
+        };
+        (worst, gamma)
     }
 
     /// Keeps the ratio `(1 - M) / (1 - M_0)` of every owned automaton that yielded at
@@ -483,9 +514,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 
     /// Takes the next `(M, p_3)` of every affected owned automaton, with its `sigma_zz`.
-    /// `M` is the Anderson(1) mixing of the last two plain updates `g` (coefficient
-    /// `gamma`): `M + f - gamma (dM + df)`, `f = g - M`.
-    fn commit_return(&mut self, gamma: Real) {
+    /// `M` is the Anderson(2) mixing of the last three plain updates `g` (coefficients
+    /// `gamma`): `M + f - gamma_1 (dM_1 + df_1) - gamma_2 (dM_2 + df_2)`, `f = g - M`,
+    /// the second term only with two previous passes of this step.
+    fn commit_return(&mut self, gamma: [Real; 2]) {
         let zz = self.config.mode.has_virtual_zz();
         let au = &mut self.automata;
         let w = &mut self.plastic_work;
@@ -497,10 +529,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             au.sigma_zz[..owned].par_chunks_mut(CHUNK),
             w.pivot3[..owned].par_chunks_mut(CHUNK),
             w.history[..owned].par_chunks_mut(CHUNK),
+            w.history2[..owned].par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (rf, szz, pivot3, history))| {
+            .for_each(|(c, (rf, szz, pivot3, history, history2))| {
                 let base = c * CHUNK;
                 for l in 0..rf.len() {
                     let a = base + l;
@@ -511,12 +544,17 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let m = rf[l];
                     let f = g - m;
                     let (m_prev, f_prev, at) = history[l];
+                    let (m2, f2, at2) = history2[l];
                     let m_new = if g < 1.0 && at + 1 == clock {
-                        let mixed = m + f - gamma * ((m - m_prev) + (f - f_prev));
+                        let mut mixed = m + f - gamma[0] * ((m - m_prev) + (f - f_prev));
+                        if at2 + 1 == at {
+                            mixed -= gamma[1] * ((m_prev - m2) + (f_prev - f2));
+                        }
                         mixed.clamp(0.5 * g, 1.0)
                     } else {
                         g
                     };
+                    history2[l] = history[l];
                     history[l] = (m, f, clock);
                     rf[l] = m_new;
                     pivot3[l] = p3;
