@@ -105,11 +105,10 @@ pub(super) struct PlasticWork<D: Dim, St> {
     pub(super) pivot3: Vec<Real>,
     /// Next `M` and `p_3` (Pa) of each owned automaton.
     pub(super) next: Vec<(Real, Real)>,
-    /// Anderson history of each owned automaton (the last pass): `M`, its plain-update difference
-    /// `f = g - M` and the pass (of `pass_clock`) they are from.
-    pub(super) history: Vec<(Real, Real, u64)>,
-    /// The entry of `history` of the pass before.
-    pub(super) history2: Vec<(Real, Real, u64)>,
+    /// Anderson history of each owned automaton, the last pass first, then the pass
+    /// before: `M`, its plain-update difference `f = g - M` and the pass (of
+    /// `pass_clock`) they are from.
+    pub(super) history: Vec<[(Real, Real, u64); 2]>,
     /// Running count of corrector passes (the Anderson history's clock).
     pub(super) pass_clock: u64,
     /// Face frame `F_i` of the last gather.
@@ -143,8 +142,7 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             szz_trial: vec![0.0; n],
             pivot3: vec![0.0; n],
             next: vec![(1.0, 0.0); n],
-            history: vec![(1.0, 0.0, 0); n],
-            history2: vec![(1.0, 0.0, 0); n],
+            history: vec![[(1.0, 0.0, 0); 2]; n],
             // Starts at 1: a zero stamp (a fresh or restored solver) never counts as
             // the previous pass, so the mixing only uses passes of the same step.
             pass_clock: 1,
@@ -174,8 +172,7 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
         self.szz_trial.resize(n, 0.0);
         self.pivot3.resize(n, 0.0);
         self.next.resize(n, (1.0, 0.0));
-        self.history.resize(n, (1.0, 0.0, 0));
-        self.history2.resize(n, (1.0, 0.0, 0));
+        self.history.resize(n, [(1.0, 0.0, 0); 2]);
         self.frame.resize(n, D::Sym::default());
         self.affected.resize(n, false);
         self.slot.resize(m, NO_START);
@@ -198,7 +195,6 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             + cap(&self.pivot3)
             + cap(&self.next)
             + cap(&self.history)
-            + cap(&self.history2)
             + cap(&self.frame)
             + cap(&self.affected)
             + cap(&self.slot)
@@ -400,7 +396,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let owned = au.owned;
         let response = &self.response;
         let (material, stress, rf) = (&au.material, &au.stress, &au.return_factor);
-        let history2 = &w.history2;
         let (state0, szz_trial, pivot3, frame, affected, history) = (
             &w.state0,
             &w.szz_trial,
@@ -455,12 +450,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let fb = t3.deviator() - fa;
                         surface_factor(&fa, &fb, target, m_rr)
                     };
-                    let (_, f_prev, at) = history[a];
+                    let [(_, f_prev, at), (_, f2, at2)] = history[a];
                     if g < 1.0 && at + 1 == clock {
                         let df = (g - m) - f_prev;
                         ff += df * (g - m);
                         dd += df * df;
-                        let (_, f2, at2) = history2[a];
                         if at2 + 2 == clock {
                             let df2 = f_prev - f2;
                             a12 += df * df2;
@@ -529,11 +523,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             au.sigma_zz[..owned].par_chunks_mut(CHUNK),
             w.pivot3[..owned].par_chunks_mut(CHUNK),
             w.history[..owned].par_chunks_mut(CHUNK),
-            w.history2[..owned].par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (rf, szz, pivot3, history, history2))| {
+            .for_each(|(c, (rf, szz, pivot3, history))| {
                 let base = c * CHUNK;
                 for l in 0..rf.len() {
                     let a = base + l;
@@ -543,8 +536,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let (g, p3) = next[a];
                     let m = rf[l];
                     let f = g - m;
-                    let (m_prev, f_prev, at) = history[l];
-                    let (m2, f2, at2) = history2[l];
+                    let [(m_prev, f_prev, at), (m2, f2, at2)] = history[l];
                     let m_new = if g < 1.0 && at + 1 == clock {
                         let mut mixed = m + f - gamma[0] * ((m - m_prev) + (f - f_prev));
                         if at2 + 1 == at {
@@ -554,8 +546,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     } else {
                         g
                     };
-                    history2[l] = history[l];
-                    history[l] = (m, f, clock);
+                    history[l] = [(m, f, clock), history[l][0]];
                     rf[l] = m_new;
                     pivot3[l] = p3;
                     if zz {
