@@ -685,7 +685,9 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
     }
     let mut config = SolverConfig::new(mode, dt);
     config.mean_stress = run.mean_stress.unwrap_or_default();
-    if let MeanStressScheme::Converged { tol, max_sweeps } = config.mean_stress {
+    if let MeanStressScheme::Converged { tol, max_sweeps }
+    | MeanStressScheme::Chebyshev { tol, max_sweeps } = config.mean_stress
+    {
         if tol.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || max_sweeps == 0 {
             bail!("run.mean_stress: tol must be > 0 and max_sweeps >= 1");
         }

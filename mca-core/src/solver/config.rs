@@ -23,10 +23,26 @@ pub enum MeanStressScheme {
         #[serde(default = "default_max_sweeps")]
         max_sweeps: u32,
     },
+    /// The sweeps of `Converged`, accelerated by Chebyshev semi-iteration on an upper
+    /// bound of the sweep's spectral radius, with the same stopping test (4.2). It
+    /// converges to the same solution; its last change overstates its error less than
+    /// the plain sweeps' does, so a looser `tol` gives the same accuracy.
+    Chebyshev {
+        /// Relative stopping tolerance (default 3e-4).
+        #[serde(default = "default_chebyshev_tol")]
+        tol: Real,
+        /// Sweep limit (default 50).
+        #[serde(default = "default_max_sweeps")]
+        max_sweeps: u32,
+    },
 }
 
 fn default_tol() -> Real {
     1e-4
+}
+
+fn default_chebyshev_tol() -> Real {
+    3e-4
 }
 
 fn default_max_sweeps() -> u32 {
@@ -38,6 +54,10 @@ impl Default for MeanStressScheme {
         // Measured on the bundled FCC tension scene: tol 1e-4 is within 5e-6 of the
         // fully converged E and nu at 9 sweeps a step; the seed's predictor-corrector
         // is 0.3 % off in E and 1.4 % in nu; 1e-6 costs 15 sweeps for no visible gain.
+        // `Chebyshev` to 3e-4 is as accurate in 7 sweeps; it is not the default because
+        // it moves the chaotic part of fracture runs (the peak load after the first
+        // break of the Brazilian disc case, which moves by 4 % between plain sweeps to
+        // 1e-6 and to 1e-8) across that case's 5 % bound.
         MeanStressScheme::Converged {
             tol: default_tol(),
             max_sweeps: default_max_sweeps(),

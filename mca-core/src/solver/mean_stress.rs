@@ -48,6 +48,9 @@ pub(super) struct PivotWork {
     /// Sum of the off-diagonal coefficients of each automaton, kept between steps when
     /// the coefficients are (empty otherwise).
     off: Vec<Real>,
+    /// Upper bound of the spectral radius of the diagonal-solved sweep, for the
+    /// Chebyshev scheme (0 until the coefficients are built).
+    rho: Real,
     /// Whether `coef`, `other`, `diag` and `off` hold this solver's pairs.
     pub(super) fresh: bool,
 }
@@ -63,6 +66,7 @@ impl PivotWork {
             table: CoefTable::default(),
             other: Vec::new(),
             off: Vec::new(),
+            rho: 0.0,
             fresh: false,
         }
     }
@@ -77,6 +81,21 @@ impl PivotWork {
             * size_of::<Real>()
             + self.other.capacity() * size_of::<u32>()
             + self.table.heap_bytes()
+    }
+}
+
+/// Power iterations of the spectral bound of kept coefficients (built once).
+const BOUND_ITERATIONS: u32 = 20;
+
+impl PivotWork {
+    /// What a sweep reads besides the coefficients.
+    fn matrix<'a>(&'a self, offsets: &'a [u32]) -> SweepMatrix<'a> {
+        SweepMatrix {
+            offsets,
+            rhs: &self.rhs,
+            diag: &self.diag,
+            other: &self.other,
+        }
     }
 }
 
@@ -191,6 +210,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     w.coef = Vec::new();
                 }
             }
+            if matches!(self.config.mean_stress, MeanStressScheme::Chebyshev { .. }) {
+                // Kept coefficients: a tight bound, once. Rebuilt every step: the
+                // row-sum bound of that step.
+                let iters = if keep { BOUND_ITERATIONS } else { 0 };
+                let w = &mut self.pivot_work;
+                let m = w.matrix(&self.incidence.offsets);
+                w.rho = if w.table.index.is_empty() {
+                    m.spectral_bound(&w.coef[..], iters)
+                } else {
+                    m.spectral_bound(&w.table, iters)
+                };
+            }
         }
         let w = &mut self.pivot_work;
         std::mem::swap(&mut self.automata.dpivot, &mut w.next);
@@ -198,21 +229,50 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             MeanStressScheme::Explicit => 0,
             MeanStressScheme::PredictorCorrector => {
                 // One plain Jacobi sweep (the seed's corrector).
-                self.sweep(false);
+                self.sweep(Sweep::Plain);
                 1
             }
-            MeanStressScheme::Converged { tol, max_sweeps } => {
-                let mut sweeps = 0;
-                while sweeps < max_sweeps {
-                    let (change, scale) = self.sweep(true);
-                    sweeps += 1;
-                    if change <= tol * scale || scale == 0.0 {
-                        break;
-                    }
-                }
-                sweeps
+            MeanStressScheme::Converged { tol, max_sweeps } => self.converge(tol, max_sweeps, 0.0),
+            MeanStressScheme::Chebyshev { tol, max_sweeps } => {
+                let rho = self.pivot_work.rho;
+                self.converge(tol, max_sweeps, rho)
             }
         }
+    }
+
+    /// Diagonal-solved sweeps until the largest change is at most `tol` times the
+    /// largest value, or `max_sweeps`; returns the sweeps made. With a spectral bound
+    /// `0 < rho < 1` of the sweep, every sweep after the first is Chebyshev-extrapolated
+    /// (Golub and Varga's semi-iteration on `[-rho, rho]`): `x_{k+1} = omega_{k+1}
+    /// (G x_k + g - x_{k-1}) + x_{k-1}`, `omega_2 = 1 / (1 - rho^2 / 2)`,
+    /// `omega_{k+1} = 1 / (1 - rho^2 omega_k / 4)`. Should a change more than double
+    /// (the bound failed), the rest of the step sweeps without extrapolation.
+    pub(super) fn converge(&mut self, tol: Real, max_sweeps: u32, rho: Real) -> u32 {
+        let mut accelerate = rho > 0.0 && rho < 1.0;
+        let mut omega: Real = 1.0;
+        let mut last = Real::INFINITY;
+        let mut sweeps = 0;
+        while sweeps < max_sweeps {
+            let (change, scale) = if accelerate && sweeps > 0 {
+                omega = if sweeps == 1 {
+                    1.0 / (1.0 - 0.5 * rho * rho)
+                } else {
+                    1.0 / (1.0 - 0.25 * rho * rho * omega)
+                };
+                self.sweep(Sweep::Extrapolated(omega))
+            } else {
+                self.sweep(Sweep::Solved)
+            };
+            sweeps += 1;
+            if change <= tol * scale || scale == 0.0 {
+                break;
+            }
+            if change > 2.0 * last {
+                accelerate = false;
+            }
+            last = change;
+        }
+        sweeps
     }
 
     /// The right-hand side `b_i` and the local predictor of every automaton (the
@@ -254,10 +314,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             });
     }
 
-    /// One Jacobi sweep from `automata.dpivot` into it: diagonal-solved
-    /// (`(b + off) / (1 - diag)`) or plain (`b + diag dp + off`). Returns the largest
-    /// change and the largest new value, Pa.
-    fn sweep(&mut self, solved: bool) -> (Real, Real) {
+    /// One Jacobi sweep from `automata.dpivot` into it. Returns the largest change and
+    /// the largest new value, Pa.
+    fn sweep(&mut self, kind: Sweep) -> (Real, Real) {
         let w = &mut self.pivot_work;
         let m = SweepMatrix {
             offsets: &self.incidence.offsets,
@@ -267,13 +326,25 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         };
         let dp = &self.automata.dpivot;
         let (change, scale) = if w.table.index.is_empty() {
-            m.sweep(solved, dp, &mut w.next, &w.coef[..])
+            m.sweep_kind(kind, dp, &mut w.next, &w.coef[..])
         } else {
-            m.sweep(solved, dp, &mut w.next, &w.table)
+            m.sweep_kind(kind, dp, &mut w.next, &w.table)
         };
         std::mem::swap(&mut self.automata.dpivot, &mut w.next);
         (change, scale)
     }
+}
+
+/// What a sweep computes from the iterate `dp`.
+#[derive(Clone, Copy, Debug)]
+enum Sweep {
+    /// `b + diag dp + off` (the seed's corrector).
+    Plain,
+    /// Diagonal-solved: `(b + off) / (1 - diag)`.
+    Solved,
+    /// The diagonal-solved sweep extrapolated from the iterate before `dp` with the
+    /// Chebyshev factor `omega`.
+    Extrapolated(Real),
 }
 
 /// What a sweep reads besides the coefficients.
@@ -285,12 +356,31 @@ struct SweepMatrix<'a> {
 }
 
 impl SweepMatrix<'_> {
-    /// One sweep from `dp` into `next` with the off-diagonal coefficients `coef`;
-    /// returns the largest change and the largest new value, Pa.
-    #[inline(always)]
-    fn sweep(
+    /// One sweep of `kind` from `dp` into `next` (which holds the iterate before `dp`
+    /// for an extrapolated one); returns the largest change and the largest new value,
+    /// Pa.
+    fn sweep_kind(
         &self,
-        solved: bool,
+        kind: Sweep,
+        dp: &[Real],
+        next: &mut [Real],
+        coef: &(impl Coefficients + ?Sized),
+    ) -> (Real, Real) {
+        match kind {
+            Sweep::Plain => self.sweep::<false, false>(1.0, dp, next, coef),
+            Sweep::Solved => self.sweep::<false, true>(1.0, dp, next, coef),
+            Sweep::Extrapolated(omega) => self.sweep::<true, true>(omega, dp, next, coef),
+        }
+    }
+
+    /// One sweep from `dp` into `next` with the off-diagonal coefficients `coef`,
+    /// diagonal-solved when `SOLVED`; with `EXTRAPOLATE`, `next` holds the iterate before
+    /// `dp` and receives `omega (sweep - next) + next`. Returns the largest change and
+    /// the largest new value, Pa.
+    #[inline(always)]
+    fn sweep<const EXTRAPOLATE: bool, const SOLVED: bool>(
+        &self,
+        omega: Real,
         dp: &[Real],
         next: &mut [Real],
         coef: &(impl Coefficients + ?Sized),
@@ -311,11 +401,15 @@ impl SweepMatrix<'_> {
                     let a = base + l;
                     let (lo, hi) = (offsets[a] as usize, offsets[a + 1] as usize);
                     let s = coef.row_dot(lo..hi, &other[lo..hi], dp);
-                    let next = if solved {
+                    let mut next = if SOLVED {
                         (rhs[a] + s) / (1.0 - diag[a])
                     } else {
                         rhs[a] + diag[a] * dp[a] + s
                     };
+                    if EXTRAPOLATE {
+                        let before = *o;
+                        next = omega * (next - before) + before;
+                    }
                     change = change.max((next - dp[a]).abs());
                     scale = scale.max(next.abs());
                     *o = next;
@@ -326,10 +420,47 @@ impl SweepMatrix<'_> {
     }
 }
 
+impl SweepMatrix<'_> {
+    /// An upper bound of the spectral radius of the diagonal-solved sweep matrix
+    /// `G_ij = coef_ij / (1 - diag_i)`: the Collatz-Wielandt bound
+    /// `max_i (|G| x)_i / x_i`, which holds for every positive `x` (Perron-Frobenius),
+    /// after `iters` power iterations of `|G|` from `x = 1` (with `iters = 0`, the
+    /// largest row sum of `|G|`). Deterministic on any thread count.
+    fn spectral_bound(&self, coef: &(impl Coefficients + ?Sized), iters: u32) -> Real {
+        let n = self.rhs.len();
+        let row = |a: usize, x: &[Real]| {
+            let (lo, hi) = (self.offsets[a] as usize, self.offsets[a + 1] as usize);
+            coef.row_abs_dot(lo..hi, &self.other[lo..hi], x) / (1.0 - self.diag[a]).abs()
+        };
+        let max = |a: Real, b: Real| if a >= b || b.is_nan() { a.max(b) } else { b };
+        let mut x = vec![1.0; n];
+        let mut y = vec![0.0; if iters > 0 { n } else { 0 }];
+        for _ in 0..iters {
+            y.par_iter_mut()
+                .enumerate()
+                .for_each(|(a, y)| *y = row(a, &x));
+            let top = y.par_iter().copied().reduce(|| 0.0, max);
+            if !(top > 0.0 && top.is_finite()) {
+                break;
+            }
+            // Positive, so that the bound holds.
+            x.par_iter_mut()
+                .zip(&y)
+                .for_each(|(x, y)| *x = y / top + 1e-3);
+        }
+        (0..n)
+            .into_par_iter()
+            .map(|a| row(a, &x) / x[a])
+            .reduce(|| 0.0, max)
+    }
+}
+
 /// Off-diagonal coefficients by incidence entry.
 trait Coefficients: Sync {
     /// `sum_e coef_e dp[other_e]` over the entries `range` (in order), Pa.
     fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real;
+    /// `sum_e |coef_e| x[other_e]` over the entries `range`.
+    fn row_abs_dot(&self, range: std::ops::Range<usize>, other: &[u32], x: &[Real]) -> Real;
 }
 
 impl Coefficients for [Real] {
@@ -341,6 +472,14 @@ impl Coefficients for [Real] {
         }
         s
     }
+
+    fn row_abs_dot(&self, range: std::ops::Range<usize>, other: &[u32], x: &[Real]) -> Real {
+        self[range]
+            .iter()
+            .zip(other)
+            .map(|(cf, &j)| cf.abs() * x[j as usize])
+            .sum()
+    }
 }
 
 impl Coefficients for CoefTable {
@@ -351,6 +490,14 @@ impl Coefficients for CoefTable {
             s += self.values[i as usize] * dp[j as usize];
         }
         s
+    }
+
+    fn row_abs_dot(&self, range: std::ops::Range<usize>, other: &[u32], x: &[Real]) -> Real {
+        self.index[range]
+            .iter()
+            .zip(other)
+            .map(|(&i, &j)| self.values[i as usize].abs() * x[j as usize])
+            .sum()
     }
 }
 
@@ -418,5 +565,58 @@ mod tests {
         let many: Vec<Real> = (0..=u16::MAX as u32 + 1).map(Real::from).collect();
         assert!(CoefTable::of(&many).is_none());
         assert!(CoefTable::of(&many[..many.len() - 1]).is_some());
+    }
+
+    /// The spectral bound is above the spectral radius of the sweep matrix (measured by
+    /// power iteration of the sweep itself) and tightens with power iterations, on an
+    /// irregular sparse matrix with coefficients of both signs.
+    #[test]
+    fn spectral_bound_is_above_the_spectral_radius_and_tightens() {
+        let n = 60;
+        let mut seed = 12345u64;
+        let mut rand = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (mut offsets, mut other, mut coef) = (vec![0u32], Vec::new(), Vec::new());
+        for a in 0..n {
+            for _ in 0..2 + (rand() * 6.0) as usize {
+                other.push(((a + 1 + (rand() * (n - 1) as Real) as usize) % n) as u32);
+                coef.push((rand() - 0.3) * 0.2);
+            }
+            offsets.push(other.len() as u32);
+        }
+        let diag: Vec<Real> = (0..n).map(|_| 0.3 * rand()).collect();
+        let rhs = vec![0.0; n];
+        let m = SweepMatrix {
+            offsets: &offsets,
+            rhs: &rhs,
+            diag: &diag,
+            other: &other,
+        };
+        let rows = m.spectral_bound(&coef[..], 0);
+        let tight = m.spectral_bound(&coef[..], BOUND_ITERATIONS);
+        // With b = 0 a sweep is x -> G x: the mean growth of |x| per sweep tends to the
+        // spectral radius.
+        let mut x: Vec<Real> = (0..n).map(|_| rand() - 0.5).collect();
+        let mut next = vec![0.0; n];
+        let mut log_growth = 0.0;
+        for k in 0..400 {
+            m.sweep::<false, true>(1.0, &x, &mut next, &coef[..]);
+            let after = next.iter().map(|a| a * a).sum::<Real>().sqrt();
+            if k >= 300 {
+                log_growth += after.ln();
+            }
+            x.iter_mut().zip(&next).for_each(|(x, y)| *x = y / after);
+        }
+        let radius = (log_growth / 100.0).exp();
+        assert!(radius > 0.05, "a coupled matrix: {radius}");
+        assert!(radius <= tight, "radius {radius} above the bound {tight}");
+        assert!(
+            tight < 0.95 * rows,
+            "power iterations tighten {rows} -> {tight}"
+        );
     }
 }

@@ -224,6 +224,63 @@ fn converged_pivot_approaches_continuum_inside() {
     assert!(errs[2] < errs[1] && errs[1] < errs[0], "{errs:?}");
 }
 
+/// Chebyshev-accelerated sweeps reach the fixed point of the plain sweeps, in fewer
+/// sweeps; with a bound of the spectral radius far too small or too large they still do
+/// (the semi-iteration converges for any bound in (0, 1) on a real spectrum).
+#[test]
+fn chebyshev_sweeps_reach_the_plain_fixed_point_in_fewer_sweeps() {
+    let l = general_l();
+    let mut seed = 7u64;
+    let jitter = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as Real / (1u64 << 53) as Real - 0.5) * 0.05
+    };
+    let p = cubic(9, 1e-3, jitter);
+    let (tol, max_sweeps) = (1e-13, 500);
+    let plain = affine_step(
+        &p,
+        StressMode::ThreeD,
+        &l,
+        1.0,
+        MeanStressScheme::Converged { tol, max_sweeps },
+    );
+    let mut fast = affine_step(
+        &p,
+        StressMode::ThreeD,
+        &l,
+        1.0,
+        MeanStressScheme::Chebyshev { tol, max_sweeps },
+    );
+    let want = plain.automata.dpivot.clone();
+    let scale = want.iter().fold(0.0 as Real, |m, v| m.max(v.abs()));
+    let off = |got: &[Real]| {
+        got.iter()
+            .zip(&want)
+            .fold(0.0 as Real, |m, (a, b)| m.max((a - b).abs()))
+            / scale
+    };
+    assert!(scale > 0.0);
+    assert!(
+        off(&fast.automata.dpivot) < 1e-11,
+        "{}",
+        off(&fast.automata.dpivot)
+    );
+    let (slow, quick) = (plain.last_sweeps, fast.last_sweeps);
+    assert!(
+        quick * 10 <= slow * 8,
+        "{slow} plain sweeps, {quick} accelerated"
+    );
+    for rho in [0.05, 0.999] {
+        fast.automata.dpivot.iter_mut().for_each(|x| *x = 0.0);
+        let sweeps = fast.converge(tol, max_sweeps, rho);
+        assert!(sweeps < max_sweeps, "rho {rho}: {sweeps} sweeps");
+        let e = off(&fast.automata.dpivot);
+        assert!(e < 1e-11, "rho {rho}: off by {e}");
+    }
+}
+
 /// An elastic scene without switching stores no stresses and leaves them ungathered in
 /// its step; the on-demand ones are bit for bit what the stress gather stores, and a
 /// non-finite force is still caught by the finite check.

@@ -98,21 +98,31 @@ fn stepped<S: SwitchingCriterion<D3>>(
     plastic: bool,
     criterion: S,
 ) -> Solver<D3, Toy, S> {
-    stepped_lanes(n, threads, plastic, criterion, true)
+    stepped_lanes(
+        n,
+        threads,
+        plastic,
+        criterion,
+        true,
+        MeanStressScheme::default(),
+    )
 }
 
-/// [`stepped`], with the pair kinematics four pairs at a time (`lanes`) or one by one.
+/// [`stepped`], with the pair kinematics four pairs at a time (`lanes`) or one by one,
+/// and the pivot solved by `scheme`.
 fn stepped_lanes<S: SwitchingCriterion<D3>>(
     n: usize,
     threads: usize,
     plastic: bool,
     criterion: S,
     lanes: bool,
+    scheme: MeanStressScheme,
 ) -> Solver<D3, Toy, S> {
     let d = 1e-3;
     let packing = block(n, d);
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
-    let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
+    let mut cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
+    cfg.mean_stress = scheme;
     let mut s: Solver<D3, Toy, S> =
         Solver::new(&packing, Toy { e, plastic }, criterion, cfg).unwrap();
     s.lane_passes = lanes;
@@ -165,6 +175,25 @@ fn fracture_is_bit_identical_on_one_and_two_threads() {
     assert_eq!(one, two);
 }
 
+/// The Chebyshev-accelerated pivot sweeps (its spectral bound of kept coefficients, and
+/// the row-sum bound rebuilt every step with switching) give the same bits on one and
+/// two threads.
+#[test]
+fn chebyshev_sweeps_are_bit_identical_on_one_and_two_threads() {
+    let scheme = MeanStressScheme::Chebyshev {
+        tol: 3e-4,
+        max_sweeps: 50,
+    };
+    let a = stepped_lanes(18, 1, true, Never, true, scheme);
+    let b = stepped_lanes(18, 2, true, Never, true, scheme);
+    assert!(a.last_sweeps > 1);
+    assert_same_bits(&a, &b, "chebyshev, plastic");
+    let a = stepped_lanes(18, 1, false, Stretch(8e-6), true, scheme);
+    let b = stepped_lanes(18, 2, false, Stretch(8e-6), true, scheme);
+    assert!(a.pairs.state.iter().any(|&x| x != 0));
+    assert_same_bits(&a, &b, "chebyshev, switching");
+}
+
 /// Asserts that two solvers hold the same pair and automaton state and energies, bit
 /// for bit.
 fn assert_same_bits<S: SwitchingCriterion<D3>>(
@@ -197,8 +226,8 @@ fn assert_same_bits<S: SwitchingCriterion<D3>>(
 #[test]
 fn pair_passes_in_lanes_are_bit_identical() {
     for (n, plastic) in [(18, false), (18, true), (7, true)] {
-        let a = stepped_lanes(n, 1, plastic, Never, true);
-        let b = stepped_lanes(n, 1, plastic, Never, false);
+        let a = stepped_lanes(n, 1, plastic, Never, true, MeanStressScheme::default());
+        let b = stepped_lanes(n, 1, plastic, Never, false, MeanStressScheme::default());
         let yielded = a.automata.state.iter().filter(|&&x| x > 0.0).count();
         assert_eq!(plastic, yielded > 0, "{yielded} yielded");
         assert!(a.pairs.len() % 4 != 0 || n == 18, "{} pairs", a.pairs.len());
@@ -211,8 +240,9 @@ fn pair_passes_in_lanes_are_bit_identical() {
 /// The same with switching: unlinked pairs, their gaps and the broken set agree too.
 #[test]
 fn pair_passes_in_lanes_are_bit_identical_with_switching() {
-    let a = stepped_lanes(18, 1, false, Stretch(8e-6), true);
-    let b = stepped_lanes(18, 1, false, Stretch(8e-6), false);
+    let scheme = MeanStressScheme::default();
+    let a = stepped_lanes(18, 1, false, Stretch(8e-6), true, scheme);
+    let b = stepped_lanes(18, 1, false, Stretch(8e-6), false, scheme);
     let broken = a.pairs.state.iter().filter(|&&x| x != 0).count();
     assert!(broken > 0 && broken < a.pairs.len(), "{broken} broken");
     assert!(a.pairs.gap.iter().any(|&g| g > 0.0), "no open gap");
