@@ -452,7 +452,7 @@ pub struct RunConfig {
     pub preconditioner: Option<PreconditionerKind>,
     /// Stopping tolerance of the consistent plastic return: the largest accepted
     /// relative difference between an automaton's gathered equivalent stress and its
-    /// returned one (default `1e-6`; elastic-plastic scenes only).
+    /// returned one (default `1e-5`; elastic-plastic scenes only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plastic_tolerance: Option<f64>,
     /// Most corrector passes of the plastic return per step (default 50; 1 is the single

@@ -6,7 +6,7 @@
 //! consistent return (formulation 6.3 iterated to consistency, `mca_core::solver`'s
 //! plastic module): the corrector stops when every automaton's gathered deviator has
 //! the magnitude of its own radial return within the relative tolerance
-//! `PlasticIteration::tol` (default 1e-6), i.e. `sigma_int <= sigma_y (1 + tol)` for
+//! `PlasticIteration::tol` (default 1e-5), i.e. `sigma_int <= sigma_y (1 + tol)` for
 //! every yielding automaton. The test's own recomputation (`von_mises()` of the
 //! gathered tensor against `yield_stress` of the state) agrees with the corrector's
 //! residual to round-off, allowed for by `1e-12`. A step that hit the pass cap without

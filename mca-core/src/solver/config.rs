@@ -99,7 +99,13 @@ pub struct PlasticIteration {
 impl Default for PlasticIteration {
     fn default() -> Self {
         PlasticIteration {
-            tol: 1e-6,
+            // Measured on the plastic cases of `mca verify` (full sizes): against 1e-6,
+            // 1e-5 moves every value by at most 5e-4 relative (the tangent moduli; the
+            // yield stresses by at most 3e-4), a fifteenth of their errors against the
+            // analytic values or less, with 0.6 of the passes on the bench blocks.
+            // 1e-4 moves the tangent moduli by 3e-3 and doubles the error of the FCC
+            // one.
+            tol: 1e-5,
             max_passes: 50,
             predict: true,
         }

@@ -26,7 +26,7 @@
 //!    `|dev sigma_i|` and `M_rr |dev T_i|` (for von Mises, between `sigma_int` and the
 //!    current yield stress `sigma_y`; 0 for an elastic automaton with `M = 1`);
 //! 5. stop when the largest residual is at most `tol` ([`PlasticIteration`], default
-//!    1e-6) or after `max_passes` re-splits (default 50); otherwise take
+//!    1e-5) or after `max_passes` re-splits (default 50); otherwise take
 //!    `p_3 = mean(T_i)` and the plain update `g_i`, the `M` for which the gathered
 //!    deviator `dev(p_3 F) + M dev(T_i - p_3 F)` has the returned magnitude
 //!    (`g = M_rr` for a complete neighbourhood; a quadratic in `M` at free surfaces,
