@@ -8,8 +8,8 @@
 //! ([`PlasticIteration::predict`]; `r = 1`, i.e. `M_0`, before that, without the
 //! prediction, and for the single corrector pass). Under steady loading `r` changes
 //! little from step to step, so the iteration starts near its fixed point: on the
-//! fully yielding bench block 8 passes per yielding step instead of 20. Then the
-//! corrector iterates:
+//! fully yielding bench block 7.4 passes per yielding step instead of 20 (at
+//! `tol = 1e-6`; 4.4 at the default 1e-5). Then the corrector iterates:
 //!
 //! 1. re-split every pair touching an automaton with `M < 1` from its start-of-step
 //!    values with the secant side stiffnesses `2 G M` and the side pivots `p_3` (6.3)
@@ -44,7 +44,8 @@
 //! The Anderson(1) mixing about halved the passes: 10-18 per yielding step on average
 //! for `tol = 1e-6` on the yield-surface property test (plain: 14-35); the second
 //! history entry saves a further 11-16 % on the bench blocks (8.3 -> 7.4 and 14.1 ->
-//! 11.8 passes with the predicted start).
+//! 11.8 passes with the predicted start, `tol = 1e-6`). At the default `tol = 1e-5`
+//! the bench blocks need 4.4 and 8.6 passes, the yield-surface property tests 4.1-6.0.
 //!
 //! Why a single pass is not enough: where neighbours yield differently (`M_i != M_j`)
 //! the re-split moves face deformation to the weaker side, so the trial stress that
