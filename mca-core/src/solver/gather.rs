@@ -3,6 +3,7 @@
 //! the pass runs in parallel over automata with results independent of the thread
 //! count.
 
+use super::pair_class::PairConstants;
 use super::par::CHUNK;
 use super::state::{Incidence, Pairs};
 use super::Solver;
@@ -26,7 +27,9 @@ pub(super) struct Gathered<D: Dim> {
 }
 
 /// Gathers automaton `a` of volume `volume` (m^3); `sigma_zz` is its out-of-plane stress
-/// in plane strain (Pa). One pass over its incidence entries.
+/// in plane strain (Pa). One pass over its incidence entries; with `uniform` (every pair
+/// transmits force and has these constants, [`Pairs::uniform`]) it reads neither the
+/// pairs' flags nor their classes.
 #[inline(always)]
 pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const FRAME: bool>(
     a: usize,
@@ -35,6 +38,7 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
     mode: StressMode,
     p: &Pairs<D>,
     inc: &Incidence,
+    uniform: Option<&PairConstants>,
 ) -> Gathered<D> {
     let mut s = D::Sym::default();
     let mut frame = D::Sym::default();
@@ -44,11 +48,12 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
     let inv = 1.0 / volume;
     for &e in inc.of(a) {
         let k = (e >> 1) as usize;
-        if !p.active[k] {
-            continue;
-        }
+        let pc = match uniform {
+            Some(u) => u,
+            None if !p.active[k] => continue,
+            None => p.constants(k),
+        };
         let side = (e & 1) as usize;
-        let pc = p.constants(k);
         let n = p.normal[k];
         let sigma = p.sigma[k];
         let tau = p.tau[k];
@@ -119,6 +124,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     ) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
+        let uniform = p.uniform();
         let (volume, sigma_zz) = (&self.automata.volume, &self.automata.sigma_zz);
         (
             stress.par_chunks_mut(CHUNK),
@@ -138,6 +144,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         mode,
                         p,
                         inc,
+                        uniform,
                     );
                     stress[l] = g.stress;
                     skew[l] = g.skew;
@@ -150,6 +157,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     pub(super) fn gather(&mut self) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
+        let uniform = p.uniform();
         let au = &mut self.automata;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         (
@@ -165,8 +173,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
-                    let g =
-                        gather_one::<D, true, true, false>(a, volume[a], sigma_zz[a], mode, p, inc);
+                    let g = gather_one::<D, true, true, false>(
+                        a,
+                        volume[a],
+                        sigma_zz[a],
+                        mode,
+                        p,
+                        inc,
+                        uniform,
+                    );
                     force[l] = g.force;
                     torque[l] = g.torque;
                     stress[l] = g.stress;
@@ -183,6 +198,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     pub(super) fn gather_forces(&mut self) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
+        let uniform = p.uniform();
         let au = &mut self.automata;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         (
@@ -202,6 +218,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         mode,
                         p,
                         inc,
+                        uniform,
                     );
                     force[l] = g.force;
                     torque[l] = g.torque;

@@ -350,6 +350,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     fn gather_resplit(&mut self) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
+        let uniform = p.uniform();
         let au = &mut self.automata;
         let w = &mut self.plastic_work;
         let slot = &w.slot;
@@ -375,8 +376,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     if !hit {
                         continue;
                     }
-                    let g =
-                        gather_one::<D, true, false, true>(a, volume[a], sigma_zz[a], mode, p, inc);
+                    let g = gather_one::<D, true, false, true>(
+                        a,
+                        volume[a],
+                        sigma_zz[a],
+                        mode,
+                        p,
+                        inc,
+                        uniform,
+                    );
                     stress[l] = g.stress;
                     skew[l] = g.skew;
                     pivot[l] = g.pivot;

@@ -326,6 +326,15 @@ impl<D: Dim> Pairs<D> {
         &self.classes.rows()[self.class[k] as usize]
     }
 
+    /// The constants of every pair when all pairs share one class and transmit force
+    /// (a pass over the flags), so that a pass over the pairs need not read either.
+    pub fn uniform(&self) -> Option<&PairConstants> {
+        match self.classes.rows() {
+            [only] if self.active.iter().all(|&a| a) => Some(only),
+            _ => None,
+        }
+    }
+
     /// One constant of every pair, in pair order (e.g. `|c| c.area`).
     pub fn per_pair<T>(&self, f: impl Fn(&PairConstants) -> T) -> Vec<T> {
         let rows = self.classes.rows();

@@ -104,6 +104,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             self.config.mode,
             &self.pairs,
             &self.incidence,
+            None,
         )
     }
 }

@@ -281,6 +281,46 @@ fn chebyshev_sweeps_reach_the_plain_fixed_point_in_fewer_sweeps() {
     }
 }
 
+/// The gather of a block whose pairs all transmit force and share one class reads
+/// neither flags nor classes, and gives the same bits as the one that does; a pair that
+/// stops transmitting force turns that off.
+#[test]
+fn uniform_pairs_gather_the_same_bits() {
+    let l = general_l();
+    let mut s = affine_step(
+        &cubic(5, 1e-3, || 0.0),
+        StressMode::ThreeD,
+        &l,
+        1.0,
+        MeanStressScheme::default(),
+    );
+    let uniform = s.pairs.uniform().copied();
+    assert!(uniform.is_some());
+    let (p, inc, mode) = (&s.pairs, &s.incidence, s.config.mode);
+    for a in 0..s.automata.len() {
+        let (v, zz) = (s.automata.volume[a], s.automata.sigma_zz[a]);
+        let with = gather::gather_one::<crate::math::D3, true, true, true>(
+            a,
+            v,
+            zz,
+            mode,
+            p,
+            inc,
+            uniform.as_ref(),
+        );
+        let without =
+            gather::gather_one::<crate::math::D3, true, true, true>(a, v, zz, mode, p, inc, None);
+        assert_eq!(with.force, without.force);
+        assert_eq!(with.torque, without.torque);
+        assert_eq!(with.stress, without.stress);
+        assert_eq!(with.skew, without.skew);
+        assert_eq!(with.frame, without.frame);
+    }
+    assert!(s.automata.force.iter().any(|f| f.norm() > 0.0));
+    s.pairs.active[3] = false;
+    assert!(s.pairs.uniform().is_none());
+}
+
 /// An elastic scene without switching stores no stresses and leaves them ungathered in
 /// its step; the on-demand ones are bit for bit what the stress gather stores, and a
 /// non-finite force is still caught by the finite check.
