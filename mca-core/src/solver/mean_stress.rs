@@ -285,6 +285,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let volume = &self.automata.volume;
         let dpd = self.config.mode.pivot_dim();
         let (diag, off) = (&w.diag, &w.off);
+        // With uniform pairs, neither flags nor classes are read.
+        let uniform = p.uniform();
         w.rhs
             .par_chunks_mut(CHUNK)
             .zip(w.next.par_chunks_mut(CHUNK))
@@ -298,10 +300,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let mut b = 0.0;
                     for &ent in &inc.entries[lo..hi] {
                         let k = (ent >> 1) as usize;
-                        if !p.active[k] {
-                            continue;
-                        }
-                        let pc = p.constants(k);
+                        let pc = match uniform {
+                            Some(u) => u,
+                            None if !p.active[k] => continue,
+                            None => p.constants(k),
+                        };
                         let si = pc.area * pc.q0[(ent & 1) as usize] * inv;
                         if si == 0.0 {
                             continue;
