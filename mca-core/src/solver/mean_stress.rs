@@ -82,12 +82,7 @@ impl PivotWork {
             + self.other.capacity() * size_of::<u32>()
             + self.table.heap_bytes()
     }
-}
 
-/// Power iterations of the spectral bound of kept coefficients (built once).
-const BOUND_ITERATIONS: u32 = 20;
-
-impl PivotWork {
     /// What a sweep reads besides the coefficients.
     fn matrix<'a>(&'a self, offsets: &'a [u32]) -> SweepMatrix<'a> {
         SweepMatrix {
@@ -98,6 +93,9 @@ impl PivotWork {
         }
     }
 }
+
+/// Power iterations of the spectral bound of kept coefficients (built once).
+const BOUND_ITERATIONS: u32 = 20;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Step 5: solves for the pivot increments into `automata.dpivot`; returns the
@@ -321,19 +319,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// the largest new value, Pa.
     fn sweep(&mut self, kind: Sweep) -> (Real, Real) {
         let w = &mut self.pivot_work;
-        let m = SweepMatrix {
-            offsets: &self.incidence.offsets,
-            rhs: &w.rhs,
-            diag: &w.diag,
-            other: &w.other,
-        };
+        let mut next = std::mem::take(&mut w.next);
+        let m = w.matrix(&self.incidence.offsets);
         let dp = &self.automata.dpivot;
         let (change, scale) = if w.table.index.is_empty() {
-            m.sweep_kind(kind, dp, &mut w.next, &w.coef[..])
+            m.sweep_kind(kind, dp, &mut next, &w.coef[..])
         } else {
-            m.sweep_kind(kind, dp, &mut w.next, &w.table)
+            m.sweep_kind(kind, dp, &mut next, &w.table)
         };
-        std::mem::swap(&mut self.automata.dpivot, &mut w.next);
+        w.next = std::mem::replace(&mut self.automata.dpivot, next);
         (change, scale)
     }
 }
@@ -431,17 +425,24 @@ impl SweepMatrix<'_> {
     /// largest row sum of `|G|`). Deterministic on any thread count.
     fn spectral_bound(&self, coef: &(impl Coefficients + ?Sized), iters: u32) -> Real {
         let n = self.rhs.len();
-        let row = |a: usize, x: &[Real]| {
+        let row = |a: usize, x: &(dyn Fn(usize) -> Real + Sync)| {
             let (lo, hi) = (self.offsets[a] as usize, self.offsets[a + 1] as usize);
             coef.row_abs_dot(lo..hi, &self.other[lo..hi], x) / (1.0 - self.diag[a]).abs()
         };
         let max = |a: Real, b: Real| if a >= b || b.is_nan() { a.max(b) } else { b };
+        if iters == 0 {
+            // The row sums: no vector needed (this runs every step with switching).
+            return (0..n)
+                .into_par_iter()
+                .map(|a| row(a, &|_| 1.0))
+                .reduce(|| 0.0, max);
+        }
         let mut x = vec![1.0; n];
-        let mut y = vec![0.0; if iters > 0 { n } else { 0 }];
+        let mut y = vec![0.0; n];
         for _ in 0..iters {
             y.par_iter_mut()
                 .enumerate()
-                .for_each(|(a, y)| *y = row(a, &x));
+                .for_each(|(a, y)| *y = row(a, &|j| x[j]));
             let top = y.par_iter().copied().reduce(|| 0.0, max);
             if !(top > 0.0 && top.is_finite()) {
                 break;
@@ -453,7 +454,7 @@ impl SweepMatrix<'_> {
         }
         (0..n)
             .into_par_iter()
-            .map(|a| row(a, &x) / x[a])
+            .map(|a| row(a, &|j| x[j]) / x[a])
             .reduce(|| 0.0, max)
     }
 }
@@ -462,8 +463,13 @@ impl SweepMatrix<'_> {
 trait Coefficients: Sync {
     /// `sum_e coef_e dp[other_e]` over the entries `range` (in order), Pa.
     fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real;
-    /// `sum_e |coef_e| x[other_e]` over the entries `range`.
-    fn row_abs_dot(&self, range: std::ops::Range<usize>, other: &[u32], x: &[Real]) -> Real;
+    /// `sum_e |coef_e| x(other_e)` over the entries `range`.
+    fn row_abs_dot(
+        &self,
+        range: std::ops::Range<usize>,
+        other: &[u32],
+        x: &dyn Fn(usize) -> Real,
+    ) -> Real;
 }
 
 impl Coefficients for [Real] {
@@ -476,11 +482,16 @@ impl Coefficients for [Real] {
         s
     }
 
-    fn row_abs_dot(&self, range: std::ops::Range<usize>, other: &[u32], x: &[Real]) -> Real {
+    fn row_abs_dot(
+        &self,
+        range: std::ops::Range<usize>,
+        other: &[u32],
+        x: &dyn Fn(usize) -> Real,
+    ) -> Real {
         self[range]
             .iter()
             .zip(other)
-            .map(|(cf, &j)| cf.abs() * x[j as usize])
+            .map(|(cf, &j)| cf.abs() * x(j as usize))
             .sum()
     }
 }
@@ -495,11 +506,16 @@ impl Coefficients for CoefTable {
         s
     }
 
-    fn row_abs_dot(&self, range: std::ops::Range<usize>, other: &[u32], x: &[Real]) -> Real {
+    fn row_abs_dot(
+        &self,
+        range: std::ops::Range<usize>,
+        other: &[u32],
+        x: &dyn Fn(usize) -> Real,
+    ) -> Real {
         self.index[range]
             .iter()
             .zip(other)
-            .map(|(&i, &j)| self.values[i as usize].abs() * x[j as usize])
+            .map(|(&i, &j)| self.values[i as usize].abs() * x(j as usize))
             .sum()
     }
 }
