@@ -1,6 +1,6 @@
 //! Three dimensions: 3-vectors for positions and angular quantities, [`Sym3`].
 
-use super::{Dim, Real, Sym3};
+use super::{small_angle, Dim, Real, Sym3};
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 /// The three-dimensional marker.
@@ -37,7 +37,7 @@ fn twirl3(v: &Vector3<Real>, n: &Vector3<Real>, angle: Real) -> Vector3<Real> {
     if angle == 0.0 {
         return *v;
     }
-    let (s, c) = angle.sin_cos();
+    let (s, c) = small_angle::sin_cos(angle);
     rodrigues(v, n, s, c)
 }
 
@@ -148,7 +148,7 @@ impl Dim for D3 {
         if angle == 0.0 {
             return (*v, *w);
         }
-        let (s, c) = angle.sin_cos();
+        let (s, c) = small_angle::sin_cos(angle);
         (rodrigues(v, n, s, c), rodrigues(w, n, s, c))
     }
     #[inline]

@@ -7,6 +7,7 @@
 
 mod dim2;
 mod dim3;
+pub mod small_angle;
 mod sym;
 mod vector;
 

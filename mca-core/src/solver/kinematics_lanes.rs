@@ -2,7 +2,8 @@
 //!
 //! Each value goes through the same floating-point operations, in the same order, as in
 //! the one-pair loop: sums and products are not reassociated and nothing is fused, and
-//! the sine and cosine of the twirl are the library's, lane by lane. The results are
+//! the sine and cosine of the twirl are the series of `math::small_angle` evaluated in
+//! the lanes (the library's, lane by lane, past its range). The results are
 //! therefore the same bit for bit (tested); only the arithmetic of four pairs shares
 //! AVX2 instructions. Processors without AVX2 (detected at run time) and other
 //! architectures use the one-pair loop.
@@ -75,6 +76,7 @@ pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
 mod avx2 {
     use super::super::lanes::{Mask, F, V, W};
     use super::{Chunk, Shared};
+    use crate::math::small_angle::{series_sin_cos, SERIES_BELOW};
     use crate::math::Real;
     use crate::solver::kinematics::close_gap;
     use crate::solver::pair_class::PairConstants;
@@ -134,16 +136,20 @@ mod avx2 {
         let tau_tilted = tilt(tau_old, n_old, n);
         let couple_tilted = tilt(V::load(&c.couple[g..]), n_old, n);
         // The twirl (`D3::twirl_both`): none for a zero angle.
+        // The series of `small_angle::sin_cos` in all lanes; a lane past its range
+        // takes the library's values, as the scalar function does.
+        let (mut sin, mut cos) = series_sin_cos(twirl, F::splat);
         let angle = twirl.lanes();
-        let mut sin = [0.0; W];
-        let mut cos = [1.0; W];
-        for l in 0..W {
-            if angle[l] != 0.0 {
-                (sin[l], cos[l]) = angle[l].sin_cos();
+        if angle.iter().any(|a| a.abs() >= SERIES_BELOW) {
+            let (mut s, mut c) = (sin.lanes(), cos.lanes());
+            for l in 0..W {
+                if angle[l].abs() >= SERIES_BELOW {
+                    (s[l], c[l]) = angle[l].sin_cos();
+                }
             }
+            (sin, cos) = (F::new(s), F::new(c));
         }
         let turns = twirl.ne(F::splat(0.0));
-        let (sin, cos) = (F::new(sin), F::new(cos));
         let mut tau = tau_tilted.or(turns, rodrigues(tau_tilted, n, sin, cos));
         let couple = couple_tilted.or(turns, rodrigues(couple_tilted, n, sin, cos));
         let mag = tau_old.norm();
