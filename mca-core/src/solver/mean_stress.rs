@@ -168,6 +168,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             let k = (ent >> 1) as usize;
                             let side = (ent & 1) as usize;
                             let o = p.ij[k][1 - side];
+                            // The sweeps read `dp[o]` unchecked.
+                            assert!((o as usize) < n, "pair {k} names automaton {o} of {n}");
                             other[e - e0] = o;
                             if !p.active[k] {
                                 coef[e - e0] = 0.0;
@@ -388,6 +390,18 @@ impl SweepMatrix<'_> {
             diag,
             other,
         } = *self;
+        // What `row_dot` relies on: `other` names automata (checked as it is built) and
+        // `dp` has one entry per automaton.
+        assert_eq!(
+            dp.len() + 1,
+            offsets.len(),
+            "one pivot increment per automaton"
+        );
+        assert_eq!(
+            other.len(),
+            offsets[dp.len()] as usize,
+            "one neighbour per entry"
+        );
         next.par_chunks_mut(CHUNK)
             .enumerate()
             .map(|(c, out)| {
@@ -397,7 +411,9 @@ impl SweepMatrix<'_> {
                 for (l, o) in out.iter_mut().enumerate() {
                     let a = base + l;
                     let (lo, hi) = (offsets[a] as usize, offsets[a + 1] as usize);
-                    let s = coef.row_dot(lo..hi, &other[lo..hi], dp);
+                    // SAFETY: every `other` entry names an automaton, so it is below
+                    // `dp.len()` (asserted above and in `solve_pivot`).
+                    let s = unsafe { coef.row_dot(lo..hi, &other[lo..hi], dp) };
                     let mut next = if SOLVED {
                         (rhs[a] + s) / (1.0 - diag[a])
                     } else {
@@ -461,8 +477,14 @@ impl SweepMatrix<'_> {
 
 /// Off-diagonal coefficients by incidence entry.
 trait Coefficients: Sync {
-    /// `sum_e coef_e dp[other_e]` over the entries `range` (in order), Pa.
-    fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real;
+    /// `sum_e coef_e dp[other_e]` over the entries `range` (in order), Pa. The values
+    /// are read unchecked: this inner loop of every sweep is a fifth faster without
+    /// the two bounds checks per entry.
+    ///
+    /// # Safety
+    ///
+    /// Every entry of `other` is below `dp.len()`.
+    unsafe fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real;
     /// `sum_e |coef_e| x(other_e)` over the entries `range`.
     fn row_abs_dot(
         &self,
@@ -474,10 +496,11 @@ trait Coefficients: Sync {
 
 impl Coefficients for [Real] {
     #[inline(always)]
-    fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
+    unsafe fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
         let mut s = 0.0;
         for (cf, &j) in self[range].iter().zip(other) {
-            s += cf * dp[j as usize];
+            // SAFETY: `j < dp.len()` (the caller's contract).
+            s += cf * unsafe { dp.get_unchecked(j as usize) };
         }
         s
     }
@@ -498,10 +521,13 @@ impl Coefficients for [Real] {
 
 impl Coefficients for CoefTable {
     #[inline(always)]
-    fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
+    unsafe fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
         let mut s = 0.0;
         for (&i, &j) in self.index[range].iter().zip(other) {
-            s += self.values[i as usize] * dp[j as usize];
+            // SAFETY: every index is below `values.len()` (`CoefTable::of` pushes a
+            // value before handing out its index, and nothing else writes them);
+            // `j < dp.len()` (the caller's contract).
+            s += unsafe { self.values.get_unchecked(i as usize) * dp.get_unchecked(j as usize) };
         }
         s
     }
@@ -579,8 +605,14 @@ mod tests {
         }
         let dp = [3.0, 5.0, 7.0];
         let other = [2, 0, 1, 1, 0, 2, 0];
-        let full = coef[..].row_dot(0..7, &other, &dp);
-        assert_eq!(t.row_dot(0..7, &other, &dp).to_bits(), full.to_bits());
+        // SAFETY: every `other` entry is below 3.
+        let (full, kept) = unsafe {
+            (
+                coef[..].row_dot(0..7, &other, &dp),
+                t.row_dot(0..7, &other, &dp),
+            )
+        };
+        assert_eq!(kept.to_bits(), full.to_bits());
         let many: Vec<Real> = (0..=u16::MAX as u32 + 1).map(Real::from).collect();
         assert!(CoefTable::of(&many).is_none());
         assert!(CoefTable::of(&many[..many.len() - 1]).is_some());
