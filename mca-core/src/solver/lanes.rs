@@ -198,17 +198,44 @@ impl V {
             z: F::new(v.map(|a| a[2])),
         }
     }
-    /// The vectors `at[0..W]`.
+    /// The vectors `at[0..W]`: three loads of the twelve values and a transpose.
     #[inline(always)]
     pub(super) fn load(at: &[[Real; 3]]) -> V {
-        V::gather(at, [0, 1, 2, 3])
+        let at = &at[..W];
+        // SAFETY: AVX2 is enabled (module invariant); the four vectors are twelve
+        // contiguous values, read unaligned. `m0 = x0 y0 z0 x1`, `m1 = y1 z1 x2 y2`,
+        // `m2 = z2 x3 y3 z3`.
+        unsafe {
+            let p = at.as_ptr().cast::<Real>();
+            let (m0, m1, m2) = (
+                _mm256_loadu_pd(p),
+                _mm256_loadu_pd(p.add(4)),
+                _mm256_loadu_pd(p.add(8)),
+            );
+            let u0 = _mm256_blend_pd(m0, m1, 0b1100); // x0 y0 x2 y2
+            let u1 = _mm256_permute2f128_pd(m0, m2, 0x21); // z0 x1 z2 x3
+            let u2 = _mm256_blend_pd(m1, m2, 0b1100); // y1 z1 y3 z3
+            V {
+                x: F(_mm256_blend_pd(u0, u1, 0b1010)),
+                y: F(_mm256_shuffle_pd(u0, u2, 0b0101)),
+                z: F(_mm256_blend_pd(u1, u2, 0b1010)),
+            }
+        }
     }
-    /// Writes the vectors to `at[0..W]`.
+    /// Writes the vectors to `at[0..W]`: the transpose of [`V::load`], three stores.
     #[inline(always)]
     pub(super) fn store(self, at: &mut [[Real; 3]]) {
-        let (x, y, z) = (self.x.lanes(), self.y.lanes(), self.z.lanes());
-        for (l, v) in at[..W].iter_mut().enumerate() {
-            *v = [x[l], y[l], z[l]];
+        let at = &mut at[..W];
+        let (x, y, z) = (self.x.0, self.y.0, self.z.0);
+        // SAFETY: as in `load`, writing the twelve values of `at`.
+        unsafe {
+            let u0 = _mm256_shuffle_pd(x, y, 0b0000); // x0 y0 x2 y2
+            let u1 = _mm256_blend_pd(z, x, 0b1010); // z0 x1 z2 x3
+            let u2 = _mm256_shuffle_pd(y, z, 0b1111); // y1 z1 y3 z3
+            let p = at.as_mut_ptr().cast::<Real>();
+            _mm256_storeu_pd(p, _mm256_permute2f128_pd(u0, u1, 0x20));
+            _mm256_storeu_pd(p.add(4), _mm256_blend_pd(u2, u0, 0b1100));
+            _mm256_storeu_pd(p.add(8), _mm256_permute2f128_pd(u1, u2, 0x31));
         }
     }
 }
@@ -217,4 +244,45 @@ impl V {
 #[inline]
 pub(super) fn has_avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `V::load` and `V::store` on four vectors of distinct values.
+    #[target_feature(enable = "avx2")]
+    fn load_then_store(at: &[[Real; 3]], out: &mut [[Real; 3]]) -> [[Real; W]; 3] {
+        let v = V::load(at);
+        v.store(out);
+        [v.x.lanes(), v.y.lanes(), v.z.lanes()]
+    }
+
+    #[test]
+    fn load_transposes_and_store_transposes_back() {
+        if !has_avx2() {
+            return;
+        }
+        let at: Vec<[Real; 3]> = (0..5)
+            .map(|l| {
+                [
+                    10.0 * l as Real,
+                    10.0 * l as Real + 1.0,
+                    10.0 * l as Real + 2.0,
+                ]
+            })
+            .collect();
+        let mut out = vec![[-1.0; 3]; 5];
+        // SAFETY: the processor has AVX2.
+        let lanes = unsafe { load_then_store(&at, &mut out) };
+        for c in 0..3 {
+            let want: [Real; W] = std::array::from_fn(|l| at[l][c]);
+            assert_eq!(lanes[c], want, "component {c}");
+        }
+        assert_eq!(out[..W], at[..W]);
+        assert_eq!(
+            out[W], [-1.0; 3],
+            "nothing past the four vectors is written"
+        );
+    }
 }
