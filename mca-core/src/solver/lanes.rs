@@ -188,14 +188,22 @@ impl V {
             z: self.z.or(m, a.z),
         }
     }
-    /// The vectors `at[idx[l]]`.
+    /// The vectors `at[idx[l]]`: the `x y` of each as one 16-byte load, interleaved
+    /// into `x` and `y`, and the four `z`.
     #[inline(always)]
     pub(super) fn gather(at: &[[Real; 3]], idx: [usize; W]) -> V {
-        let v = idx.map(|i| at[i]);
-        V {
-            x: F::new(v.map(|a| a[0])),
-            y: F::new(v.map(|a| a[1])),
-            z: F::new(v.map(|a| a[2])),
+        let v: [&[Real; 3]; W] = idx.map(|i| &at[i]);
+        // SAFETY: AVX2 is enabled (module invariant); each 16-byte load reads the
+        // first two values of one (bounds-checked) vector, unaligned.
+        unsafe {
+            let xy = v.map(|a| _mm_loadu_pd(a.as_ptr()));
+            let a = _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[0]), xy[2], 1); // x0 y0 x2 y2
+            let b = _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[1]), xy[3], 1); // x1 y1 x3 y3
+            V {
+                x: F(_mm256_unpacklo_pd(a, b)),
+                y: F(_mm256_unpackhi_pd(a, b)),
+                z: F::new(v.map(|a| a[2])),
+            }
         }
     }
     /// The vectors `at[0..W]`: three loads of the twelve values and a transpose.
@@ -250,16 +258,24 @@ pub(super) fn has_avx2() -> bool {
 mod tests {
     use super::*;
 
-    /// `V::load` and `V::store` on four vectors of distinct values.
+    /// `V::load` and `V::store` on four vectors of distinct values; `V::gather` of
+    /// them in reverse order.
     #[target_feature(enable = "avx2")]
-    fn load_then_store(at: &[[Real; 3]], out: &mut [[Real; 3]]) -> [[Real; W]; 3] {
+    fn load_then_store(
+        at: &[[Real; 3]],
+        out: &mut [[Real; 3]],
+    ) -> ([[Real; W]; 3], [[Real; W]; 3]) {
         let v = V::load(at);
         v.store(out);
-        [v.x.lanes(), v.y.lanes(), v.z.lanes()]
+        let g = V::gather(at, [3, 2, 1, 0]);
+        (
+            [v.x.lanes(), v.y.lanes(), v.z.lanes()],
+            [g.x.lanes(), g.y.lanes(), g.z.lanes()],
+        )
     }
 
     #[test]
-    fn load_transposes_and_store_transposes_back() {
+    fn load_gather_and_store_move_the_right_values() {
         if !has_avx2() {
             return;
         }
@@ -274,10 +290,12 @@ mod tests {
             .collect();
         let mut out = vec![[-1.0; 3]; 5];
         // SAFETY: the processor has AVX2.
-        let lanes = unsafe { load_then_store(&at, &mut out) };
+        let (lanes, gathered) = unsafe { load_then_store(&at, &mut out) };
         for c in 0..3 {
             let want: [Real; W] = std::array::from_fn(|l| at[l][c]);
             assert_eq!(lanes[c], want, "component {c}");
+            let want: [Real; W] = std::array::from_fn(|l| at[3 - l][c]);
+            assert_eq!(gathered[c], want, "gathered component {c}");
         }
         assert_eq!(out[..W], at[..W]);
         assert_eq!(
