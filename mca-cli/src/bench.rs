@@ -211,7 +211,7 @@ fn time<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         sweeps_per_step: timers.sweeps as f64 / timers.steps.max(1) as f64,
         plastic_steps: timers.plastic_steps,
         plastic_passes_per_step: timers.plastic_passes as f64 / timers.plastic_steps.max(1) as f64,
-        mean_stress: format!("{:?}", b.config.mean_stress),
+        mean_stress: format!("{:?}", s.mean_stress_scheme()),
         phases: timers
             .rows()
             .iter()

@@ -8,6 +8,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum MeanStressScheme {
+    /// The default: `Chebyshev` (default settings) for a scene whose coefficients stay
+    /// valid between steps (no switching), `Converged` (default settings) otherwise.
+    Auto,
     /// `dp = K_d dtheta` from the kinematic split (4.3): no iteration; exact only for
     /// complete neighbourhoods in homogeneous states.
     Explicit,
@@ -51,16 +54,33 @@ fn default_max_sweeps() -> u32 {
 
 impl Default for MeanStressScheme {
     fn default() -> Self {
-        // Measured on the bundled FCC tension scene: tol 1e-4 is within 5e-6 of the
-        // fully converged E and nu at 9 sweeps a step; the seed's predictor-corrector
-        // is 0.3 % off in E and 1.4 % in nu; 1e-6 costs 15 sweeps for no visible gain.
-        // `Chebyshev` to 3e-4 is as accurate in 7 sweeps; it is not the default because
-        // it moves the chaotic part of fracture runs (the peak load after the first
-        // break of the Brazilian disc case, which moves by 4 % between plain sweeps to
-        // 1e-6 and to 1e-8) across that case's 5 % bound.
-        MeanStressScheme::Converged {
-            tol: default_tol(),
-            max_sweeps: default_max_sweeps(),
+        MeanStressScheme::Auto
+    }
+}
+
+impl MeanStressScheme {
+    /// The scheme a step runs: `Auto` made concrete for a scene whose coefficients are
+    /// `kept` between steps (no switching) or not; every other scheme as it is.
+    pub fn resolved(self, kept: bool) -> MeanStressScheme {
+        match self {
+            // Measured on the bundled FCC tension scene: `Converged` to 1e-4 is within
+            // 5e-6 of the fully converged E and nu at 9 sweeps a step; the seed's
+            // predictor-corrector is 0.3 % off in E and 1.4 % in nu; 1e-6 costs 15
+            // sweeps for no visible gain. `Chebyshev` to 3e-4 is as accurate in 7
+            // sweeps. Scenes with switching keep the plain sweeps: their spectral bound
+            // is the looser row-sum bound of each step, and the chaotic part of
+            // fracture runs (the peak load after the first break of the Brazilian disc
+            // case, which moves by 4 % between plain sweeps to 1e-6 and to 1e-8) would
+            // move across that case's 5 % bound.
+            MeanStressScheme::Auto if kept => MeanStressScheme::Chebyshev {
+                tol: default_chebyshev_tol(),
+                max_sweeps: default_max_sweeps(),
+            },
+            MeanStressScheme::Auto => MeanStressScheme::Converged {
+                tol: default_tol(),
+                max_sweeps: default_max_sweeps(),
+            },
+            other => other,
         }
     }
 }

@@ -98,6 +98,19 @@ impl PivotWork {
 const BOUND_ITERATIONS: u32 = 20;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
+    /// The pivot scheme the steps run: the configured one, with
+    /// [`MeanStressScheme::Auto`] made concrete ([`MeanStressScheme::resolved`]).
+    pub fn mean_stress_scheme(&self) -> MeanStressScheme {
+        self.config.mean_stress.resolved(self.keeps_coefficients())
+    }
+
+    /// Whether the sweep coefficients stay valid between steps: a scene without
+    /// switching (so without contacts) and not the explicit scheme, which needs the
+    /// unscaled face factors and builds them every step.
+    fn keeps_coefficients(&self) -> bool {
+        !S::ACTIVE && !matches!(self.config.mean_stress, MeanStressScheme::Explicit)
+    }
+
     /// Step 5: solves for the pivot increments into `automata.dpivot`; returns the
     /// number of sweeps made.
     pub(super) fn solve_pivot(&mut self) -> u32 {
@@ -108,9 +121,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             0.0
         };
         let explicit = matches!(self.config.mean_stress, MeanStressScheme::Explicit);
-        // Coefficients that stay valid between steps (no switching, no contacts); the
-        // explicit scheme needs the unscaled face factors and builds them every step.
-        let keep = !S::ACTIVE && !explicit;
+        let keep = self.keeps_coefficients();
+        let scheme = self.mean_stress_scheme();
         let w = &mut self.pivot_work;
         if keep && w.fresh {
             self.pivot_rhs();
@@ -210,7 +222,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     w.coef = Vec::new();
                 }
             }
-            if matches!(self.config.mean_stress, MeanStressScheme::Chebyshev { .. }) {
+            if matches!(scheme, MeanStressScheme::Chebyshev { .. }) {
                 // Kept coefficients: a tight bound, once. Rebuilt every step: the
                 // row-sum bound of that step.
                 let iters = if keep { BOUND_ITERATIONS } else { 0 };
@@ -225,7 +237,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
         let w = &mut self.pivot_work;
         std::mem::swap(&mut self.automata.dpivot, &mut w.next);
-        match self.config.mean_stress {
+        match scheme {
+            MeanStressScheme::Auto => unreachable!("resolved above"),
             MeanStressScheme::Explicit => 0,
             MeanStressScheme::PredictorCorrector => {
                 // One plain Jacobi sweep (the seed's corrector).
