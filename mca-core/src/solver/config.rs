@@ -5,11 +5,12 @@ use crate::math::Real;
 use serde::{Deserialize, Serialize};
 
 /// How the implicit pivot (mean-stress) coupling of a step is solved (formulation 4).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum MeanStressScheme {
     /// The default: `Chebyshev` (default settings) for a scene whose coefficients stay
     /// valid between steps (no switching), `Converged` (default settings) otherwise.
+    #[default]
     Auto,
     /// `dp = K_d dtheta` from the kinematic split (4.3): no iteration; exact only for
     /// complete neighbourhoods in homogeneous states.
@@ -50,12 +51,6 @@ fn default_chebyshev_tol() -> Real {
 
 fn default_max_sweeps() -> u32 {
     50
-}
-
-impl Default for MeanStressScheme {
-    fn default() -> Self {
-        MeanStressScheme::Auto
-    }
 }
 
 impl MeanStressScheme {

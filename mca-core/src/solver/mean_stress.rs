@@ -491,7 +491,7 @@ impl SweepMatrix<'_> {
 /// Off-diagonal coefficients by incidence entry.
 trait Coefficients: Sync {
     /// `sum_e coef_e dp[other_e]` over the entries `range` (in order), Pa. The values
-    /// are read unchecked: this inner loop of every sweep is a fifth faster without
+    /// are read unchecked: the sweeps are about a tenth faster without
     /// the two bounds checks per entry.
     ///
     /// # Safety

@@ -378,10 +378,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.update_pairs();
         timers::lap(&mut t, &mut self.timers.pair_update);
         let mut stress_final = false;
+        let mut forces_final = false;
         if R::HAS_CORRECTION {
-            self.gather_stress();
+            // Without switching the trial forces are final wherever the return
+            // re-splits no pair, so they are gathered with the trial stresses and only
+            // the automata with a re-split pair gather theirs again.
+            if S::ACTIVE {
+                self.gather_stress();
+            } else {
+                self.gather();
+            }
             // The trial stresses, or the final ones of the consistent return.
             let passes = self.plastic_correction();
+            if !S::ACTIVE {
+                if passes > 0 {
+                    self.gather_forces_of_resplit();
+                }
+                forces_final = true;
+            }
             self.last_plastic_passes = passes;
             self.timers.plastic_passes += passes as u64;
             self.timers.plastic_steps += (passes > 0) as u64;
@@ -396,10 +410,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             // Contacts and switches changed pair forces after the stress gather.
             stress_final = false;
         }
-        if stress_final || Self::STRESS_ON_DEMAND {
-            self.gather_forces();
-        } else {
-            self.gather();
+        if !forces_final {
+            if stress_final || Self::STRESS_ON_DEMAND {
+                self.gather_forces();
+            } else {
+                self.gather();
+            }
         }
         self.stress_current = !Self::STRESS_ON_DEMAND;
         if !self.rigid.is_empty() {

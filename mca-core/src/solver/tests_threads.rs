@@ -248,3 +248,25 @@ fn pair_passes_in_lanes_are_bit_identical_with_switching() {
     assert!(a.pairs.gap.iter().any(|&g| g > 0.0), "no open gap");
     assert_same_bits(&a, &b, "switching");
 }
+
+/// Without switching, the forces of a plastic step are gathered with the trial stresses
+/// and again only where the return re-split a pair: they equal a fresh gather of the
+/// final pair state, bit for bit, with some automata yielding and some not.
+#[test]
+fn forces_of_a_partly_yielding_step_are_those_of_a_fresh_gather() {
+    let mut s = stepped(12, 1, true, Never);
+    let mut checked = 0;
+    for _ in 0..10 {
+        s.advance().unwrap();
+        let affected = s.plastic_work.affected.iter().filter(|&&a| a).count();
+        if s.last_plastic_passes == 0 || affected == s.automata.len() {
+            continue;
+        }
+        let (force, torque) = (s.automata.force.clone(), s.automata.torque.clone());
+        s.gather_forces();
+        assert_eq!(force, s.automata.force, "forces");
+        assert_eq!(torque, s.automata.torque, "torques");
+        checked += 1;
+    }
+    assert!(checked > 0, "no step yielded in part");
+}
