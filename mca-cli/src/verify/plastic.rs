@@ -4,9 +4,11 @@
 //! GPa, sigma_y0 = 2 MPa, E_h = 10 GPa in the seed code's convention, to ten times the
 //! yield strain. Quantities come from the gauge section: yield stress (intersection of
 //! the elastic and the post-yield fits), tangent modulus, unloading modulus and
-//! residual strain at zero stress.
+//! residual strain at zero stress. In plane strain the post-yield slope has no closed
+//! form; it is checked against a continuum material point driven along the same strain
+//! path and fitted over the same window ([`super::material_point`]).
 
-use super::{CaseResult, Figure};
+use super::{material_point, CaseResult, Figure};
 use crate::build::{build, Built, SceneDim};
 use crate::registry::plastic_model;
 use crate::runner::{self, RunOptions, RunReport};
@@ -318,14 +320,28 @@ impl Case {
             (e_mod, et, sy)
         } else {
             // Plane strain: first yield of the in-plane uniaxial state and its elastic
-            // modulus E/(1-nu^2); the post-yield slope is reported only.
+            // modulus E/(1-nu^2); the post-yield slope of a continuum material point on
+            // the same strain path, fitted over the same window (no closed form).
+            let point = material_point::Material {
+                young: e_mod,
+                nu: NU,
+                yield_stress: sy,
+                plastic_modulus: m.plastic_modulus(),
+            };
+            let reference: Vec<_> = material_point::plane_strain_tension(&point, peak_strain, 4000)
+                .into_iter()
+                .filter(|p| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain)
+                .collect();
             (
                 e_mod / (1.0 - NU * NU),
-                f64::NAN,
+                fit(&reference).0,
                 sy / (1.0 - NU + NU * NU).sqrt(),
             )
         };
-        figures.push(self.figure(&curve, e_exp, sy_exp, et_exp, peak.0));
+        // The figure's hardening line is the 3D one; plane strain's reference bends
+        // after first yield, so its figure shows the elastic line only.
+        let et_line = if self.dim == 3 { et_exp } else { f64::NAN };
+        figures.push(self.figure(&curve, e_exp, sy_exp, et_line, peak.0));
         let mut out = vec![
             CaseResult::new(
                 self.name,
@@ -379,9 +395,9 @@ impl Case {
                 dim,
                 self.lattice,
                 "tangent_modulus",
+                et_exp,
                 e2,
-                e2,
-                None,
+                Some(0.03),
                 automata,
                 wall,
             ));
