@@ -196,6 +196,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Internal forces and torques only: the pass after the plastic return, whose
     /// gathered stresses (trial ones when nothing yielded) are already final.
     pub(super) fn gather_forces(&mut self) {
+        self.gather_forces_of(None);
+    }
+
+    /// Internal forces and torques of the automata flagged in `only` (one flag per
+    /// automaton), or of every automaton; the others keep theirs.
+    pub(super) fn gather_forces_of(&mut self, only: Option<&[bool]>) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
         let uniform = p.uniform();
@@ -211,6 +217,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..force.len() {
                     let a = base + l;
+                    if only.is_some_and(|f| !f[a]) {
+                        continue;
+                    }
                     let g = gather_one::<D, false, true, false>(
                         a,
                         volume[a],

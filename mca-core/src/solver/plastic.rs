@@ -397,38 +397,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// (after `gather_resplit` of the last pass); the others keep those gathered with
     /// the trial stresses, which are final.
     pub(super) fn gather_forces_of_resplit(&mut self) {
-        let mode = self.config.mode;
-        let (p, inc) = (&self.pairs, &self.incidence);
-        let uniform = p.uniform();
-        let au = &mut self.automata;
-        let affected = &self.plastic_work.affected;
-        let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
-        (
-            au.force.par_chunks_mut(CHUNK),
-            au.torque.par_chunks_mut(CHUNK),
-        )
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(c, (force, torque))| {
-                let base = c * CHUNK;
-                for l in 0..force.len() {
-                    let a = base + l;
-                    if !affected[a] {
-                        continue;
-                    }
-                    let g = gather_one::<D, false, true, false>(
-                        a,
-                        volume[a],
-                        sigma_zz[a],
-                        mode,
-                        p,
-                        inc,
-                        uniform,
-                    );
-                    force[l] = g.force;
-                    torque[l] = g.torque;
-                }
-            });
+        let affected = std::mem::take(&mut self.plastic_work.affected);
+        self.gather_forces_of(Some(&affected));
+        self.plastic_work.affected = affected;
     }
 
     /// Steps 3-4 for every owned automaton with a re-split pair: consistent trial,
