@@ -11,7 +11,6 @@ mod critical_step;
 pub mod elastic;
 mod figure;
 mod fracture;
-mod material_point;
 mod plastic;
 mod plastic_paths;
 mod static_cases;

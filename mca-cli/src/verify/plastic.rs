@@ -6,16 +6,19 @@
 //! the elastic and the post-yield fits), tangent modulus, unloading modulus and
 //! residual strain at zero stress. In plane strain the post-yield slope has no closed
 //! form; it is checked against a continuum material point driven along the same strain
-//! path and fitted over the same window ([`super::material_point`]).
+//! path and fitted over the same window (`mca_models::plastic::point`).
 
-use super::{material_point, CaseResult, Figure};
+use super::{CaseResult, Figure};
 use crate::build::{build, Built, SceneDim};
 use crate::registry::plastic_model;
 use crate::runner::{self, RunOptions, RunReport};
 use crate::scene::Scene;
 use anyhow::{anyhow, Result};
+use mca_core::material::IsotropicElastic;
 use mca_core::math::{D2, D3};
 use mca_core::switching::Never;
+use mca_models::plastic::point::plane_strain_uniaxial_path;
+use mca_models::plastic::LinearHardening;
 
 /// Poisson's ratio of the cases.
 pub(super) const NU: f64 = 0.3;
@@ -322,14 +325,11 @@ impl Case {
             // Plane strain: first yield of the in-plane uniaxial state and its elastic
             // modulus E/(1-nu^2); the post-yield slope of a continuum material point on
             // the same strain path, fitted over the same window (no closed form).
-            let point = material_point::Material {
-                young: e_mod,
-                nu: NU,
-                yield_stress: sy,
-                plastic_modulus: m.plastic_modulus(),
-            };
-            let reference: Vec<_> = material_point::plane_strain_tension(&point, peak_strain, 4000)
+            let el = IsotropicElastic::new(e_mod, NU, 2700.0)?;
+            let h = LinearHardening::with_plastic_modulus(sy, m.plastic_modulus())?;
+            let reference: Vec<_> = plane_strain_uniaxial_path(el, h, peak_strain, 4000)
                 .into_iter()
+                .map(|p| (p.strain, p.sigma))
                 .filter(|p| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain)
                 .collect();
             (

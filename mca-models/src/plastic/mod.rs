@@ -13,8 +13,7 @@ pub mod hardening;
 pub mod tabulated;
 pub mod von_mises;
 
-#[cfg(test)]
-pub(crate) mod point;
+pub mod point;
 
 pub use hardening::{
     newton_return, AnyHardening, Hardening, HardeningSlope, LinearHardening, PerfectlyPlastic,

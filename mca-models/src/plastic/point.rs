@@ -1,30 +1,38 @@
-//! Test support: a strain-driven material-point integrator for response functions.
+//! A strain-driven material-point integrator for response functions: the continuum
+//! reference of the model's unit tests and of the plane-strain post-yield slope of
+//! `mca verify` (which has no closed form).
 //!
 //! Each increment: elastic trial `sigma^tr = sigma_n + 2 G d eps + lambda tr(d eps) I`,
 //! then the radial return of the deviator by `M = return_factor(sigma^tr)`:
 //! `sigma_{n+1} = p I + M (sigma^tr - p I)`, `p = tr(sigma^tr) / 3`. Uniaxial paths
 //! iterate the lateral strain increment (secant) until the lateral stress vanishes.
 
-use super::hardening::{Hardening, LinearHardening};
+use super::hardening::Hardening;
+#[cfg(test)]
+use super::hardening::LinearHardening;
 use super::von_mises::{PlasticState, VonMisesWilkins};
 use mca_core::material::IsotropicElastic;
 use mca_core::math::{Dim, Real, Sym3, SymTensor, D2, D3};
 use mca_core::response::ResponseFunction;
 
 /// The aluminium of formulation 12: `E = 70 GPa`, `nu = 0.3`, `rho = 2700 kg/m^3`.
+#[cfg(test)]
 pub(crate) fn aluminium() -> IsotropicElastic {
     IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap()
 }
 
 /// `sigma_y0 = 200 MPa`, `H = 10 GPa`.
+#[cfg(test)]
 pub(crate) fn linear_10gpa() -> LinearHardening {
     LinearHardening::with_plastic_modulus(200e6, 10e9).unwrap()
 }
 
 /// A material point: stress (Pa) and internal state.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Point<S> {
+pub struct Point<S> {
+    /// Stress, Pa.
     pub sigma: Sym3,
+    /// Internal state of the response function.
     pub state: S,
 }
 
@@ -47,7 +55,7 @@ impl<S: Copy> Point<S> {
 
 /// One recorded point of a path.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Sample {
+pub struct Sample {
     /// Driving total strain (`eps_xx`, or engineering `gamma_xy`).
     pub strain: Real,
     /// Driven stress component (`sigma_xx` or `tau_xy`), Pa.
@@ -75,7 +83,7 @@ fn solve_lateral(mut g: Real, lat_stress: impl Fn(Real) -> Real) -> Real {
 }
 
 /// Uniaxial stress (`sigma_yy = sigma_zz = 0`) along legs `(total d eps_xx, increments)`.
-pub(crate) fn uniaxial_stress_path<H: Hardening>(
+pub fn uniaxial_stress_path<H: Hardening>(
     el: IsotropicElastic,
     h: H,
     legs: &[(Real, usize)],
@@ -108,7 +116,7 @@ pub(crate) fn uniaxial_stress_path<H: Hardening>(
 }
 
 /// Pure shear to engineering strain `gamma` in `n` equal increments.
-pub(crate) fn pure_shear_path<H: Hardening>(
+pub fn pure_shear_path<H: Hardening>(
     el: IsotropicElastic,
     h: H,
     gamma: Real,
@@ -131,7 +139,7 @@ pub(crate) fn pure_shear_path<H: Hardening>(
 }
 
 /// Plane-strain uniaxial stress (`eps_zz = 0`, `sigma_yy = 0`) through the 2D model.
-pub(crate) fn plane_strain_uniaxial_path<H: Hardening>(
+pub fn plane_strain_uniaxial_path<H: Hardening>(
     el: IsotropicElastic,
     h: H,
     eps: Real,
@@ -159,4 +167,49 @@ pub(crate) fn plane_strain_uniaxial_path<H: Hardening>(
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_strain_elastic_slope_and_first_yield() {
+        let el = aluminium();
+        let curve = plane_strain_uniaxial_path(el, linear_10gpa(), 0.01, 4000);
+        let (nu, sy0) = (el.poisson, 200e6);
+        let e_ps = el.young / (1.0 - nu * nu);
+        // Elastic part: E / (1 - nu^2).
+        let (e, s) = (curve[10].strain, curve[10].sigma);
+        assert!((s / e / e_ps - 1.0).abs() < 1e-9, "elastic slope {}", s / e);
+        // First yield of sigma_zz = nu sigma_xx: sigma_y0 / sqrt(1 - nu + nu^2).
+        let sy = sy0 / (1.0 - nu + nu * nu).sqrt();
+        let k = curve
+            .iter()
+            .position(|p| p.sigma > 0.0 && p.sigma / p.strain < 0.999 * e_ps);
+        let first = curve[k.expect("yields") - 1];
+        let (e_y, s_y) = (first.strain, first.sigma);
+        assert!(
+            (s_y / sy - 1.0).abs() < 2e-3,
+            "first yield {s_y} against {sy}"
+        );
+        assert!((e_y * e_ps / sy - 1.0).abs() < 2e-3);
+    }
+
+    #[test]
+    fn post_yield_slope_lies_between_uniaxial_stress_and_rigid_plastic_flow() {
+        // Plane strain is stiffer after yield than uniaxial stress (`E H / (E + H)`),
+        // and softer than rigid-plastic incompressible flow (`sigma_zz = sigma_xx / 2`,
+        // slope `4 H / 3`), early and late.
+        let (e, h) = (aluminium().young, 10e9);
+        let slope = |c: &[Sample], k: usize| {
+            (c[k].sigma - c[k - 100].sigma) / (c[k].strain - c[k - 100].strain)
+        };
+        let curve = plane_strain_uniaxial_path(aluminium(), linear_10gpa(), 0.5, 20000);
+        let (early, late) = (slope(&curve, 400), slope(&curve, curve.len() - 1));
+        let (lo, hi) = (e * h / (e + h), 4.0 / 3.0 * h);
+        for slope in [early, late] {
+            assert!(lo < slope && slope < hi, "{lo} < {slope} < {hi}");
+        }
+    }
 }
