@@ -19,13 +19,57 @@ fn run_quiet(scene: &Path, out: &Path, extra: &[&str]) -> Output {
         .unwrap()
 }
 
+/// A path in the temporary folder, unique to this test process, that is removed (file
+/// or folder) when the guard drops, unless the test failed (then it is kept to look at).
+struct Scratch(PathBuf);
+
+impl Scratch {
+    /// `TMP/{name}-{pid}{suffix}`.
+    fn new(name: &str, suffix: &str) -> Scratch {
+        let path = std::env::temp_dir().join(format!("{name}-{}{suffix}", std::process::id()));
+        Scratch(path)
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = PathBuf;
+    fn deref(&self) -> &PathBuf {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            return;
+        }
+        if self.0.is_dir() {
+            std::fs::remove_dir_all(&self.0).ok();
+        } else {
+            std::fs::remove_file(&self.0).ok();
+        }
+    }
+}
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
 #[test]
 fn quick_verification_passes() {
-    let json = std::env::temp_dir().join(format!("mca-verify-{}.json", std::process::id()));
+    let json = Scratch::new("mca-verify", ".json");
     let out = mca()
         .args(["verify", "--quick", "--json"])
         .arg(&json)
@@ -73,7 +117,7 @@ fn bundled_examples_run() {
     scenes.sort();
     assert!(scenes.len() >= 6, "{scenes:?}");
     for ex in &scenes {
-        let dir = std::env::temp_dir().join(format!("mca-ex-{ex}-{}", std::process::id()));
+        let dir = Scratch::new(&format!("mca-ex-{ex}"), "");
         let out = run_quiet(
             &root().join("examples").join(format!("{ex}.toml")),
             &dir,
@@ -133,7 +177,7 @@ fn bad_scene_corpus_gives_located_errors() {
 #[test]
 fn restart_is_bit_identical() {
     let scene = root().join("examples/seed-plastic-3d-fcc.toml");
-    let base = std::env::temp_dir().join(format!("mca-restart-{}", std::process::id()));
+    let base = Scratch::new("mca-restart", "");
     let (full, split) = (base.join("full"), base.join("split"));
     let run = |out: &PathBuf, extra: &[&str]| {
         let o = run_quiet(&scene, out, extra);
@@ -163,7 +207,7 @@ fn restart_is_bit_identical() {
 #[test]
 fn vtu_frames_parse() {
     let scene = root().join("examples/tension-2d-hex.toml");
-    let out = std::env::temp_dir().join(format!("mca-vtu-{}", std::process::id()));
+    let out = Scratch::new("mca-vtu", "");
     let o = run_quiet(&scene, &out, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
@@ -214,7 +258,7 @@ fn vtu_frames_parse() {
 #[test]
 fn vtu_pairs_carry_their_state() {
     let scene = root().join("examples/brazilian-disc-3d.toml");
-    let out = std::env::temp_dir().join(format!("mca-vtu-pairs-{}", std::process::id()));
+    let out = Scratch::new("mca-vtu-pairs", "");
     let o = run_quiet(&scene, &out, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let pvd = std::fs::read_to_string(out.join("pairs.pvd")).unwrap();
@@ -276,7 +320,7 @@ fn vtu_pairs_carry_their_state() {
 /// `mca new` writes a starter scene that `mca check` accepts, and does not overwrite.
 #[test]
 fn new_writes_a_valid_scene() {
-    let path = std::env::temp_dir().join(format!("mca-new-{}.toml", std::process::id()));
+    let path = Scratch::new("mca-new", ".toml");
     let o = mca()
         .args(["new", "tension-2d", "--out"])
         .arg(&path)
@@ -300,9 +344,9 @@ fn failed_run_keeps_outputs_and_last_good_state() {
     let good = std::fs::read_to_string(root().join("examples/tension-2d-hex.toml")).unwrap();
     let from = "[[0.0, 0.0], [4e-5, 0.05], [1.2e-4, 0.05], [1.6e-4, 0.0]]";
     assert!(good.contains(from));
-    let scene = std::env::temp_dir().join(format!("mca-blow-{}.toml", std::process::id()));
+    let scene = Scratch::new("mca-blow", ".toml");
     std::fs::write(&scene, good.replace(from, "[[0.0, 0.0], [2e-5, -3000.0]]")).unwrap();
-    let out = std::env::temp_dir().join(format!("mca-blow-{}", std::process::id()));
+    let out = Scratch::new("mca-blow", "");
     let o = run_quiet(&scene, &out, &[]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
@@ -327,7 +371,7 @@ fn failed_run_keeps_outputs_and_last_good_state() {
 #[test]
 fn rigid_bodies_restart_and_threads_are_bit_identical() {
     let scene = root().join("examples/indentation-2d-hex.toml");
-    let base = std::env::temp_dir().join(format!("mca-rigid-{}", std::process::id()));
+    let base = Scratch::new("mca-rigid", "");
     let run = |out: &PathBuf, extra: &[&str]| {
         let o = run_quiet(&scene, out, extra);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -372,7 +416,7 @@ fn rigid_bodies_restart_and_threads_are_bit_identical() {
 fn plastic_return_keys_reach_the_solver() {
     let example = root().join("examples/seed-plastic-3d-fcc.toml");
     let text = std::fs::read_to_string(&example).unwrap();
-    let base = std::env::temp_dir().join(format!("mca-plastic-keys-{}", std::process::id()));
+    let base = Scratch::new("mca-plastic-keys", "");
     std::fs::create_dir_all(&base).unwrap();
     let single = base.join("single.toml");
     std::fs::write(
