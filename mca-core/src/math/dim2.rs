@@ -18,6 +18,13 @@ fn spread_bits_2(x: u32) -> u64 {
     v
 }
 
+// `Vector2<f64>` is `#[repr(C)]` over `#[repr(transparent)]` `[[f64; 2]; 1]`, so a
+// slice of them is a slice of `[f64; 2]`.
+const _: () = assert!(
+    size_of::<Vector2<Real>>() == size_of::<[Real; 2]>()
+        && align_of::<Vector2<Real>>() == align_of::<[Real; 2]>()
+);
+
 impl Dim for D2 {
     const N: usize = 2;
     const NAME: &'static str = "2d";
@@ -79,6 +86,24 @@ impl Dim for D2 {
     #[inline]
     fn twirl_ang(w: &Real, _n: &Self::Vector, _angle: Real) -> Real {
         *w
+    }
+    #[inline]
+    fn xy(v: &[Self::Vector]) -> Option<&[[Real; 2]]> {
+        // SAFETY: same size, alignment and layout (asserted above); the borrow is kept.
+        Some(unsafe { std::slice::from_raw_parts(v.as_ptr().cast(), v.len()) })
+    }
+    #[inline]
+    fn xy_mut(v: &mut [Self::Vector]) -> Option<&mut [[Real; 2]]> {
+        // SAFETY: as in `xy`; the exclusive borrow is kept.
+        Some(unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr().cast(), v.len()) })
+    }
+    #[inline]
+    fn ang_z(w: &[Real]) -> Option<&[Real]> {
+        Some(w)
+    }
+    #[inline]
+    fn ang_z_mut(w: &mut [Real]) -> Option<&mut [Real]> {
+        Some(w)
     }
     fn rotation_identity() -> Self::Rotation {
         Matrix2::identity()

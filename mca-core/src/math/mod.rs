@@ -96,6 +96,26 @@ pub trait Dim: Copy + Clone + Default + Debug + Send + Sync + PartialEq + 'stati
     fn ang_xyz_mut(_w: &mut [Self::AngVector]) -> Option<&mut [[Real; 3]]> {
         None
     }
+    /// The vectors as `[x, y]` arrays in 2D (the same memory); `None` in 3D.
+    #[inline]
+    fn xy(_v: &[Self::Vector]) -> Option<&[[Real; 2]]> {
+        None
+    }
+    /// [`Dim::xy`] for writing.
+    #[inline]
+    fn xy_mut(_v: &mut [Self::Vector]) -> Option<&mut [[Real; 2]]> {
+        None
+    }
+    /// The angular quantities as numbers (about `z`) in 2D; `None` in 3D.
+    #[inline]
+    fn ang_z(_w: &[Self::AngVector]) -> Option<&[Real]> {
+        None
+    }
+    /// [`Dim::ang_z`] for writing.
+    #[inline]
+    fn ang_z_mut(_w: &mut [Self::AngVector]) -> Option<&mut [Real]> {
+        None
+    }
     /// Identity rotation.
     fn rotation_identity() -> Self::Rotation;
     /// Rotation from angles in degrees: `[theta]` about `z` in 2D; `[z, y, x]`

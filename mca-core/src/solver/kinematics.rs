@@ -5,6 +5,7 @@
 //! over chunks in order.
 
 use super::kinematics_lanes as lanes;
+use super::kinematics_lanes_2d as lanes_2d;
 use super::par::{ordered_sum, DisjointSlice, CHUNK};
 use super::state::pair_state;
 use super::update::couple_increment;
@@ -40,19 +41,29 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             DisjointSlice::new(&mut p.dphi[..]),
             DisjointSlice::new(&mut p.gap[..]),
         );
-        // 3D: four pairs at a time (`kinematics_lanes`).
+        // Four pairs at a time: 3D (`kinematics_lanes`) and 2D (`kinematics_lanes_2d`).
+        let pair_inputs = lanes::Shared::<(), ()> {
+            pos: &[],
+            vel: &[],
+            angvel: &[],
+            ij,
+            lever,
+            class,
+            rows,
+            state: if S::ACTIVE { state } else { &[] },
+            dt,
+        };
+        let on = self.lane_passes;
         let lanes = match (D::xyz(&a.pos), D::xyz(&a.vel), D::ang_xyz(&a.angvel)) {
-            (Some(pos), Some(vel), Some(angvel)) if self.lane_passes => Some(lanes::Shared {
-                pos,
-                vel,
-                angvel,
-                ij,
-                lever,
-                class,
-                rows,
-                state: if S::ACTIVE { state } else { &[] },
-                dt,
-            }),
+            (Some(pos), Some(vel), Some(angvel)) if on => {
+                Some(pair_inputs.with_automata(pos, vel, angvel))
+            }
+            _ => None,
+        };
+        let lanes_2d = match (D::xy(&a.pos), D::xy(&a.vel), D::ang_z(&a.angvel)) {
+            (Some(pos), Some(vel), Some(angvel)) if on => {
+                Some(pair_inputs.with_automata(pos, vel, angvel))
+            }
             _ => None,
         };
         let mut parts = std::mem::take(&mut self.chunk_sums);
@@ -91,26 +102,31 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let mut work = 0.0;
                 let mut done = 0;
                 if let Some(shared) = &lanes {
-                    if let (Some(tau), Some(couple), Some(normal), Some(dl), Some(dphi)) = (
+                    let vectors = (
                         D::xyz_mut(tau_c),
                         D::ang_xyz_mut(couple_c),
                         D::xyz_mut(normal_c),
                         D::xyz_mut(dl_c),
                         D::ang_xyz_mut(dphi_c),
-                    ) {
-                        let mut chunk = lanes::Chunk {
-                            base,
-                            tau,
-                            couple,
-                            normal,
-                            dist: dist_c,
-                            dr: dr_c,
-                            active: active_c,
-                            gap: gap_c,
-                            dl,
-                            dphi,
-                        };
+                    );
+                    if let Some(mut chunk) =
+                        lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c)
+                    {
                         done = lanes::run(shared, &mut chunk, &mut work);
+                    }
+                }
+                if let Some(shared) = &lanes_2d {
+                    let vectors = (
+                        D::xy_mut(tau_c),
+                        D::ang_z_mut(couple_c),
+                        D::xy_mut(normal_c),
+                        D::xy_mut(dl_c),
+                        D::ang_z_mut(dphi_c),
+                    );
+                    if let Some(mut chunk) =
+                        lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c)
+                    {
+                        done = lanes_2d::run(shared, &mut chunk, &mut work);
                     }
                 }
                 for l in done..len {

@@ -1,4 +1,5 @@
-//! The pair kinematics of [`super::kinematics`] for 3D scenes, four pairs at a time.
+//! The pair kinematics of [`super::kinematics`] for 3D scenes, four pairs at a time
+//! (2D scenes: `kinematics_lanes_2d`, with the same inputs).
 //!
 //! Each value goes through the same floating-point operations, in the same order, as in
 //! the one-pair loop: sums and products are not reassociated and nothing is fused, and
@@ -11,14 +12,15 @@
 use super::pair_class::PairConstants;
 use crate::math::Real;
 
-/// Read-only inputs of the pass.
-pub(super) struct Shared<'a> {
+/// Read-only inputs of the pass, with vectors as `P` (`[x, y, z]`, or `[x, y]` in 2D)
+/// and angular quantities as `A` (`[x, y, z]`, or the number about `z` in 2D).
+pub(super) struct Shared<'a, P = [Real; 3], A = [Real; 3]> {
     /// Automaton positions, m.
-    pub pos: &'a [[Real; 3]],
+    pub pos: &'a [P],
     /// Automaton velocities (mid-step), m/s.
-    pub vel: &'a [[Real; 3]],
+    pub vel: &'a [P],
     /// Automaton spins (mid-step), rad/s.
-    pub angvel: &'a [[Real; 3]],
+    pub angvel: &'a [A],
     /// Automata of each pair.
     pub ij: &'a [[u32; 2]],
     /// Lever arm of side `i` of each pair, m.
@@ -34,17 +36,40 @@ pub(super) struct Shared<'a> {
     pub dt: Real,
 }
 
+impl<'a, P, A> Shared<'a, P, A> {
+    /// The same pair inputs with these automaton arrays.
+    pub(super) fn with_automata<Q, B>(
+        &self,
+        pos: &'a [Q],
+        vel: &'a [Q],
+        angvel: &'a [B],
+    ) -> Shared<'a, Q, B> {
+        Shared {
+            pos,
+            vel,
+            angvel,
+            ij: self.ij,
+            lever: self.lever,
+            class: self.class,
+            rows: self.rows,
+            state: self.state,
+            dt: self.dt,
+        }
+    }
+}
+
 /// The pair state of one chunk of pairs (all slices of the chunk's length; `gap`,
-/// `dl` and `dphi` empty when the scene does not keep them).
-pub(super) struct Chunk<'a> {
+/// `dl` and `dphi` empty when the scene does not keep them), with vectors as `P` and
+/// angular quantities as `A` (as in [`Shared`]).
+pub(super) struct Chunk<'a, P = [Real; 3], A = [Real; 3]> {
     /// Index of the chunk's first pair.
     pub base: usize,
     /// Shear specific force, Pa.
-    pub tau: &'a mut [[Real; 3]],
+    pub tau: &'a mut [P],
     /// Couple, N m.
-    pub couple: &'a mut [[Real; 3]],
+    pub couple: &'a mut [A],
     /// Unit normal.
-    pub normal: &'a mut [[Real; 3]],
+    pub normal: &'a mut [P],
     /// Distance, m.
     pub dist: &'a mut [Real],
     /// Distance increment of the step, m.
@@ -54,9 +79,47 @@ pub(super) struct Chunk<'a> {
     /// Open gap of each unlinked pair, m (empty without switching).
     pub gap: &'a mut [Real],
     /// Sliding increment of the step, m (empty when not kept).
-    pub dl: &'a mut [[Real; 3]],
+    pub dl: &'a mut [P],
     /// Relative rotation increment of the step, rad (empty when not kept).
-    pub dphi: &'a mut [[Real; 3]],
+    pub dphi: &'a mut [A],
+}
+
+/// The vectors of one chunk of pairs in the kernel's layouts, when the scene's arrays
+/// have them: shear, couple, normal, sliding and rotation increments.
+pub(super) type ChunkVectors<'c, P, A> = (
+    Option<&'c mut [P]>,
+    Option<&'c mut [A]>,
+    Option<&'c mut [P]>,
+    Option<&'c mut [P]>,
+    Option<&'c mut [A]>,
+);
+
+impl<'c, P, A> Chunk<'c, P, A> {
+    /// The chunk of pairs from `base`, if all its vectors fit the kernel's layouts.
+    pub(super) fn of(
+        base: usize,
+        vectors: ChunkVectors<'c, P, A>,
+        dist: &'c mut [Real],
+        dr: &'c mut [Real],
+        active: &'c mut [bool],
+        gap: &'c mut [Real],
+    ) -> Option<Self> {
+        let (Some(tau), Some(couple), Some(normal), Some(dl), Some(dphi)) = vectors else {
+            return None;
+        };
+        Some(Chunk {
+            base,
+            tau,
+            couple,
+            normal,
+            dist,
+            dr,
+            active,
+            gap,
+            dl,
+            dphi,
+        })
+    }
 }
 
 /// Updates the leading multiple of four pairs of the chunk, adding their pair work to

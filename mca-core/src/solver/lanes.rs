@@ -1,5 +1,5 @@
 //! Four `f64` lanes in AVX2 registers, for the pair passes that update four pairs at a
-//! time (`kinematics_lanes`, `update_lanes`).
+//! time (`kinematics_lanes`, `kinematics_lanes_2d`, `update_lanes`).
 //!
 //! Every operation is one IEEE operation per lane (add, subtract, multiply, divide,
 //! square root, compare, select, sign flip), so a lane gives the bits of the same
@@ -25,6 +25,13 @@ pub(super) struct V {
     pub(super) x: F,
     pub(super) y: F,
     pub(super) z: F,
+}
+
+/// One 2-vector of each of the four pairs, by component.
+#[derive(Clone, Copy)]
+pub(super) struct V2 {
+    pub(super) x: F,
+    pub(super) y: F,
 }
 
 /// Per-lane flags (all bits set where true).
@@ -98,6 +105,16 @@ impl F {
     }
 }
 
+impl Neg for F {
+    type Output = F;
+    /// The sign flip of scalar negation.
+    #[inline(always)]
+    fn neg(self) -> F {
+        // SAFETY: AVX2 is enabled (module invariant).
+        F(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+    }
+}
+
 impl Mask {
     #[inline(always)]
     pub(super) fn from_bools(b: [bool; W]) -> Mask {
@@ -107,58 +124,49 @@ impl Mask {
     }
 }
 
-impl Add for V {
-    type Output = V;
-    #[inline(always)]
-    fn add(self, o: V) -> V {
-        V {
-            x: self.x + o.x,
-            y: self.y + o.y,
-            z: self.z + o.z,
+/// Component by component: `+`, `-`, scaling by a number, negation and selection of
+/// the vectors of the four pairs.
+macro_rules! componentwise {
+    ($v:ident { $($c:ident),+ }) => {
+        impl Add for $v {
+            type Output = $v;
+            #[inline(always)]
+            fn add(self, o: $v) -> $v {
+                $v { $($c: self.$c + o.$c),+ }
+            }
         }
-    }
-}
-
-impl Sub for V {
-    type Output = V;
-    #[inline(always)]
-    fn sub(self, o: V) -> V {
-        V {
-            x: self.x - o.x,
-            y: self.y - o.y,
-            z: self.z - o.z,
+        impl Sub for $v {
+            type Output = $v;
+            #[inline(always)]
+            fn sub(self, o: $v) -> $v {
+                $v { $($c: self.$c - o.$c),+ }
+            }
         }
-    }
-}
-
-impl Mul<F> for V {
-    type Output = V;
-    #[inline(always)]
-    fn mul(self, s: F) -> V {
-        V {
-            x: self.x * s,
-            y: self.y * s,
-            z: self.z * s,
+        impl Mul<F> for $v {
+            type Output = $v;
+            #[inline(always)]
+            fn mul(self, s: F) -> $v {
+                $v { $($c: self.$c * s),+ }
+            }
         }
-    }
-}
-
-impl Neg for V {
-    type Output = V;
-    #[inline(always)]
-    fn neg(self) -> V {
-        // The sign flip of scalar negation.
-        let flip = |f: F| {
-            // SAFETY: AVX2 is enabled (module invariant).
-            F(unsafe { _mm256_xor_pd(f.0, _mm256_set1_pd(-0.0)) })
-        };
-        V {
-            x: flip(self.x),
-            y: flip(self.y),
-            z: flip(self.z),
+        impl Neg for $v {
+            type Output = $v;
+            #[inline(always)]
+            fn neg(self) -> $v {
+                $v { $($c: -self.$c),+ }
+            }
         }
-    }
+        impl $v {
+            /// `a` where `m`, else `self`.
+            #[inline(always)]
+            pub(super) fn or(self, m: Mask, a: $v) -> $v {
+                $v { $($c: self.$c.or(m, a.$c)),+ }
+            }
+        }
+    };
 }
+componentwise!(V { x, y, z });
+componentwise!(V2 { x, y });
 
 impl V {
     /// `a . b` as nalgebra sums it: `(ax bx + ay by) + az bz`.
@@ -177,15 +185,6 @@ impl V {
             x: self.y * o.z - self.z * o.y,
             y: self.z * o.x - self.x * o.z,
             z: self.x * o.y - self.y * o.x,
-        }
-    }
-    /// `a` where `m`, else `self`.
-    #[inline(always)]
-    pub(super) fn or(self, m: Mask, a: V) -> V {
-        V {
-            x: self.x.or(m, a.x),
-            y: self.y.or(m, a.y),
-            z: self.z.or(m, a.z),
         }
     }
     /// The vectors `at[idx[l]]`: the `x y` of each as one 16-byte load, interleaved
@@ -248,6 +247,72 @@ impl V {
     }
 }
 
+impl V2 {
+    /// `a . b` as nalgebra sums it: `ax bx + ay by`.
+    #[inline(always)]
+    pub(super) fn dot(self, o: V2) -> F {
+        self.x * o.x + self.y * o.y
+    }
+    /// Euclidean norm, `sqrt(a . a)`.
+    #[inline(always)]
+    pub(super) fn norm(self) -> F {
+        self.dot(self).sqrt()
+    }
+    /// `x0 y0 x2 y2` and `x1 y1 x3 y3` into the `x` and `y` of the four vectors.
+    #[inline(always)]
+    fn from_halves(a: __m256d, b: __m256d) -> V2 {
+        // SAFETY: AVX2 is enabled (module invariant).
+        unsafe {
+            V2 {
+                x: F(_mm256_unpacklo_pd(a, b)),
+                y: F(_mm256_unpackhi_pd(a, b)),
+            }
+        }
+    }
+    /// The vectors `at[idx[l]]`: one 16-byte load each, interleaved into `x` and `y`.
+    #[inline(always)]
+    pub(super) fn gather(at: &[[Real; 2]], idx: [usize; W]) -> V2 {
+        let v: [&[Real; 2]; W] = idx.map(|i| &at[i]);
+        // SAFETY: AVX2 is enabled (module invariant); each 16-byte load reads one
+        // (bounds-checked) vector, unaligned.
+        unsafe {
+            let xy = v.map(|a| _mm_loadu_pd(a.as_ptr()));
+            V2::from_halves(
+                _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[0]), xy[2], 1),
+                _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[1]), xy[3], 1),
+            )
+        }
+    }
+    /// The vectors `at[0..W]`: two loads of the eight values and a transpose.
+    #[inline(always)]
+    pub(super) fn load(at: &[[Real; 2]]) -> V2 {
+        let at = &at[..W];
+        // SAFETY: AVX2 is enabled (module invariant); the four vectors are eight
+        // contiguous values, read unaligned. `m0 = x0 y0 x1 y1`, `m1 = x2 y2 x3 y3`.
+        unsafe {
+            let p = at.as_ptr().cast::<Real>();
+            let (m0, m1) = (_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(4)));
+            V2::from_halves(
+                _mm256_permute2f128_pd(m0, m1, 0x20),
+                _mm256_permute2f128_pd(m0, m1, 0x31),
+            )
+        }
+    }
+    /// Writes the vectors to `at[0..W]`: the transpose of [`V2::load`], two stores.
+    #[inline(always)]
+    pub(super) fn store(self, at: &mut [[Real; 2]]) {
+        let at = &mut at[..W];
+        // SAFETY: as in `load`, writing the eight values of `at`.
+        unsafe {
+            let a = _mm256_unpacklo_pd(self.x.0, self.y.0); // x0 y0 x2 y2
+            let b = _mm256_unpackhi_pd(self.x.0, self.y.0); // x1 y1 x3 y3
+            let p = at.as_mut_ptr().cast::<Real>();
+            _mm256_storeu_pd(p, _mm256_permute2f128_pd(a, b, 0x20));
+            _mm256_storeu_pd(p.add(4), _mm256_permute2f128_pd(a, b, 0x31));
+        }
+    }
+}
+
 /// Whether the processor has AVX2 (detected once, then cached by the standard library).
 #[inline]
 pub(super) fn has_avx2() -> bool {
@@ -272,6 +337,42 @@ mod tests {
             [v.x.lanes(), v.y.lanes(), v.z.lanes()],
             [g.x.lanes(), g.y.lanes(), g.z.lanes()],
         )
+    }
+
+    /// [`load_then_store`] for 2-vectors.
+    #[target_feature(enable = "avx2")]
+    fn load_then_store_2(
+        at: &[[Real; 2]],
+        out: &mut [[Real; 2]],
+    ) -> ([[Real; W]; 2], [[Real; W]; 2]) {
+        let v = V2::load(at);
+        v.store(out);
+        let g = V2::gather(at, [3, 2, 1, 0]);
+        ([v.x.lanes(), v.y.lanes()], [g.x.lanes(), g.y.lanes()])
+    }
+
+    #[test]
+    fn load_gather_and_store_move_the_right_2_vectors() {
+        if !has_avx2() {
+            return;
+        }
+        let at: Vec<[Real; 2]> = (0..5)
+            .map(|l| [10.0 * l as Real, 10.0 * l as Real + 1.0])
+            .collect();
+        let mut out = vec![[-1.0; 2]; 5];
+        // SAFETY: the processor has AVX2.
+        let (lanes, gathered) = unsafe { load_then_store_2(&at, &mut out) };
+        for c in 0..2 {
+            let want: [Real; W] = std::array::from_fn(|l| at[l][c]);
+            assert_eq!(lanes[c], want, "component {c}");
+            let want: [Real; W] = std::array::from_fn(|l| at[3 - l][c]);
+            assert_eq!(gathered[c], want, "gathered component {c}");
+        }
+        assert_eq!(out[..W], at[..W]);
+        assert_eq!(
+            out[W], [-1.0; 2],
+            "nothing past the four vectors is written"
+        );
     }
 
     #[test]

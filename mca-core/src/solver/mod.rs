@@ -19,6 +19,7 @@ mod gather;
 mod integrate;
 mod kinematics;
 mod kinematics_lanes;
+mod kinematics_lanes_2d;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 mod mean_stress;
@@ -135,7 +136,7 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     // Search for new contacts (formulation 9.2).
     contacts: contact_search::ContactSearch<D>,
     // Whether the pair passes update four pairs at a time where the processor can (the
-    // kinematics in 3D, the normal update in 2D and 3D; the same results; off only to
+    // kinematics and the normal update, in 2D and 3D; the same results; off only to
     // test that).
     lane_passes: bool,
 }

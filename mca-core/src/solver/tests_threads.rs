@@ -1,8 +1,9 @@
 //! The parallel passes give bit-identical results on one and on two threads.
 
+use super::par::CHUNK;
 use super::*;
 use crate::material::IsotropicElastic;
-use crate::math::{SymTensor, D3};
+use crate::math::{SymTensor, D2, D3};
 use crate::switching::PairView;
 
 /// Elastic response with a toy radial return (`M = min(1, k / |dev s|)`), so the plastic
@@ -11,7 +12,7 @@ struct Toy {
     e: IsotropicElastic,
     plastic: bool,
 }
-impl ResponseFunction<D3> for Toy {
+impl<D: Dim> ResponseFunction<D> for Toy {
     type State = Real;
     const HAS_CORRECTION: bool = true;
     fn materials(&self) -> usize {
@@ -20,13 +21,7 @@ impl ResponseFunction<D3> for Toy {
     fn elastic(&self, _id: u16) -> &IsotropicElastic {
         &self.e
     }
-    fn return_factor(
-        &self,
-        _id: u16,
-        trial: &<D3 as Dim>::Sym,
-        state: &mut Real,
-        _dt: Real,
-    ) -> Real {
+    fn return_factor(&self, _id: u16, trial: &D::Sym, state: &mut Real, _dt: Real) -> Real {
         if !self.plastic {
             return 1.0;
         }
@@ -42,15 +37,28 @@ impl ResponseFunction<D3> for Toy {
     }
 }
 
-/// A jittered simple-cubic block of `n^3` automata (more than one parallel chunk).
-fn block(n: usize, d: Real) -> Packing<D3> {
-    let mut seed = 12345u64;
-    let mut rnd = move || {
+/// Uniform numbers in `[-0.5, 0.5)` from a linear congruential generator.
+fn uniform(mut seed: u64) -> impl FnMut() -> Real {
+    move || {
         seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((seed >> 11) as Real / (1u64 << 53) as Real) - 0.5
-    };
+    }
+}
+
+/// Advances `steps` steps on a pool of `threads` threads.
+fn run_on<D: Dim, S: SwitchingCriterion<D>>(threads: usize, s: &mut Solver<D, Toy, S>, steps: u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| s.run(steps)).unwrap();
+}
+
+/// A jittered simple-cubic block of `n^3` automata (more than one parallel chunk).
+fn block(n: usize, d: Real) -> Packing<D3> {
+    let mut rnd = uniform(12345);
     crate::test_packings::cubic(n, d, move || 0.02 * rnd())
 }
 
@@ -126,22 +134,12 @@ fn stepped_lanes<S: SwitchingCriterion<D3>>(
     let mut s: Solver<D3, Toy, S> =
         Solver::new(&packing, Toy { e, plastic }, criterion, cfg).unwrap();
     s.lane_passes = lanes;
-    let mut seed = 99u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as Real / (1u64 << 53) as Real) - 0.5
-    };
+    let mut rnd = uniform(99);
     for a in 0..s.automata.len() {
         s.automata.vel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 0.1;
         s.automata.angvel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 100.0;
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| s.run(30)).unwrap();
+    run_on(threads, &mut s, 30);
     s
 }
 
@@ -196,9 +194,9 @@ fn chebyshev_sweeps_are_bit_identical_on_one_and_two_threads() {
 
 /// Asserts that two solvers hold the same pair and automaton state and energies, bit
 /// for bit.
-fn assert_same_bits<S: SwitchingCriterion<D3>>(
-    a: &Solver<D3, Toy, S>,
-    b: &Solver<D3, Toy, S>,
+fn assert_same_bits<D: Dim, S: SwitchingCriterion<D>>(
+    a: &Solver<D, Toy, S>,
+    b: &Solver<D, Toy, S>,
     case: &str,
 ) {
     let (p, q) = (&a.pairs, &b.pairs);
@@ -247,6 +245,47 @@ fn pair_passes_in_lanes_are_bit_identical_with_switching() {
     assert!(broken > 0 && broken < a.pairs.len(), "{broken} broken");
     assert!(a.pairs.gap.iter().any(|&g| g > 0.0), "no open gap");
     assert_same_bits(&a, &b, "switching");
+}
+
+/// A jittered square block of `nx` x `ny` automata in plane strain, with random initial
+/// velocities and spins, after 30 steps on `threads` threads, the pair kinematics four
+/// pairs at a time (`lanes`) or one by one.
+fn stepped_2d(nx: usize, ny: usize, threads: usize, plastic: bool, lanes: bool) -> Solver<D2, Toy> {
+    let d = 1e-3;
+    let mut packing = crate::test_packings::square(nx, ny, d, 0.5);
+    let mut rnd = uniform(4321);
+    for p in &mut packing.positions {
+        *p += D2::vector(&[rnd(), rnd()]) * (0.04 * d);
+    }
+    let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
+    let cfg = SolverConfig::new(StressMode::PlaneStrain, 5e-8);
+    let mut s: Solver<D2, Toy> = Solver::new(&packing, Toy { e, plastic }, Never, cfg).unwrap();
+    s.lane_passes = lanes;
+    for a in 0..s.automata.len() {
+        s.automata.vel[a] = D2::vector(&[rnd(), rnd()]) * 0.1;
+        s.automata.angvel[a] = rnd() * 100.0;
+    }
+    run_on(threads, &mut s, 30);
+    s
+}
+
+/// The 2D pair kinematics four pairs at a time give the same bits as the one-pair loop,
+/// elastic and yielding, over two chunks of pairs with a tail that is not a multiple of
+/// four; and two threads give the bits of one.
+#[test]
+fn pair_passes_in_lanes_are_bit_identical_in_2d() {
+    for plastic in [false, true] {
+        let a = stepped_2d(40, 30, 1, plastic, true);
+        let b = stepped_2d(40, 30, 1, plastic, false);
+        let c = stepped_2d(40, 30, 2, plastic, true);
+        let yielded = a.automata.state.iter().filter(|&&x| x > 0.0).count();
+        assert_eq!(plastic, yielded > 0, "{yielded} yielded");
+        assert!(a.pairs.len() > CHUNK && (a.pairs.len() % CHUNK) % 4 != 0);
+        assert!(a.pairs.tau.iter().any(|t| t.norm() > 0.0));
+        assert!(a.pairs.couple.iter().any(|&m| m != 0.0));
+        assert_same_bits(&a, &b, &format!("2D lanes, plastic = {plastic}"));
+        assert_same_bits(&a, &c, &format!("2D threads, plastic = {plastic}"));
+    }
 }
 
 /// Without switching, the forces of a plastic step are gathered with the trial stresses
