@@ -549,6 +549,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             dr: pone("pairs.dr")?,
             // Scratch of a step: sized for this solver below.
             dl: Vec::new(),
+            tau_dl: Vec::new(),
             dphi: Vec::new(),
             active: r.u8s("pairs.active", m)?.iter().map(|&b| b != 0).collect(),
         };
@@ -595,7 +596,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
         self.pairs = new_pairs;
         self.pairs
-            .fit_increments(Self::KEEP_SLIDING, Self::KEEP_ROTATION);
+            .fit_increments(Self::KEEP_SLIDING, R::HAS_CORRECTION, Self::KEEP_ROTATION);
         self.pairs.fit_unlinked(S::ACTIVE);
         self.pairs_changed();
         self.contacts.build_pos = build_pos;

@@ -17,9 +17,9 @@ use rayon::prelude::*;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Whether a step keeps the sliding increment of every pair (`pairs.dl`) for the
-    /// passes after the pair update: the plastic re-split, the contact law and
-    /// switching. Otherwise that array stays empty.
-    pub(super) const KEEP_SLIDING: bool = R::HAS_CORRECTION || S::ACTIVE;
+    /// passes after the pair update: the contact law and switching. Otherwise that
+    /// array stays empty. (The plastic re-split needs only the shear's work, `tau_dl`.)
+    pub(super) const KEEP_SLIDING: bool = S::ACTIVE;
     /// Whether a step keeps the rotation increment of every pair (`pairs.dphi`) for the
     /// contact law and switching. (The plastic re-split recomputes it from the spins,
     /// which do not change before the second half kick.)
@@ -36,8 +36,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (ij, lever, state, class, rows) =
             (&p.ij, &p.lever, &p.state, &p.class, p.classes.rows());
         let (keep_dl, keep_dphi) = (Self::KEEP_SLIDING, Self::KEEP_ROTATION);
-        let (dl_all, dphi_all, gap_all) = (
+        let keep_tau_dl = R::HAS_CORRECTION;
+        let (dl_all, tau_dl_all, dphi_all, gap_all) = (
             DisjointSlice::new(&mut p.dl[..]),
+            DisjointSlice::new(&mut p.tau_dl[..]),
             DisjointSlice::new(&mut p.dphi[..]),
             DisjointSlice::new(&mut p.gap[..]),
         );
@@ -87,6 +89,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     Default::default()
                 };
                 // SAFETY: as above.
+                let tau_dl_c: &mut [Real] = if keep_tau_dl {
+                    unsafe { tau_dl_all.range(base, base + len) }
+                } else {
+                    Default::default()
+                };
+                // SAFETY: as above.
                 let dphi_c: &mut [D::AngVector] = if keep_dphi {
                     unsafe { dphi_all.range(base, base + len) }
                 } else {
@@ -110,7 +118,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         D::ang_xyz_mut(dphi_c),
                     );
                     if let Some(mut chunk) =
-                        lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c)
+                        lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c, tau_dl_c)
                     {
                         done = lanes::run(shared, &mut chunk, &mut work);
                     }
@@ -124,7 +132,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         D::ang_z_mut(dphi_c),
                     );
                     if let Some(mut chunk) =
-                        lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c)
+                        lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c, tau_dl_c)
                     {
                         done = lanes_2d::run(shared, &mut chunk, &mut work);
                     }
@@ -170,6 +178,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     if S::ACTIVE && state[k] != pair_state::LINKED {
                         (dr, active_c[l]) = close_gap(&mut gap_c[l], dr);
                     }
+                    let mut shear_work = 0.0;
                     if active_c[l] {
                         // Elastic shear and couple increments (3.5, 7.2) and their
                         // mid-point work.
@@ -178,6 +187,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let m_new = couple + couple_increment::<D>(&n, &dphi, pc.couple_stiffness);
                         work += pc.area * ((tau + t_new).dot(&dl) * 0.5)
                             + (couple + m_new).dot(&dphi) * 0.5;
+                        shear_work = t_new.dot(&dl);
                         tau = t_new;
                         couple = m_new;
                     }
@@ -188,6 +198,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     dr_c[l] = dr;
                     if keep_dl {
                         dl_c[l] = dl;
+                    }
+                    if keep_tau_dl {
+                        tau_dl_c[l] = shear_work;
                     }
                     if keep_dphi {
                         dphi_c[l] = dphi;

@@ -80,6 +80,9 @@ pub(super) struct Chunk<'a, P = [Real; 3], A = [Real; 3]> {
     pub gap: &'a mut [Real],
     /// Sliding increment of the step, m (empty when not kept).
     pub dl: &'a mut [P],
+    /// `tau . dl` of the elastic shear update, Pa m (0 for pairs that transmit no
+    /// force; empty when not kept).
+    pub tau_dl: &'a mut [Real],
     /// Relative rotation increment of the step, rad (empty when not kept).
     pub dphi: &'a mut [A],
 }
@@ -103,6 +106,7 @@ impl<'c, P, A> Chunk<'c, P, A> {
         dr: &'c mut [Real],
         active: &'c mut [bool],
         gap: &'c mut [Real],
+        tau_dl: &'c mut [Real],
     ) -> Option<Self> {
         let (Some(tau), Some(couple), Some(normal), Some(dl), Some(dphi)) = vectors else {
             return None;
@@ -117,6 +121,7 @@ impl<'c, P, A> Chunk<'c, P, A> {
             active,
             gap,
             dl,
+            tau_dl,
             dphi,
         })
     }
@@ -255,6 +260,10 @@ mod avx2 {
         c.dr[g..g + W].copy_from_slice(&dr.lanes());
         if !c.dl.is_empty() {
             dl.store(&mut c.dl[g..]);
+        }
+        if !c.tau_dl.is_empty() {
+            let shear_work = F::splat(0.0).or(active, t_new.dot(dl));
+            c.tau_dl[g..g + W].copy_from_slice(&shear_work.lanes());
         }
         if !c.dphi.is_empty() {
             dphi.store(&mut c.dphi[g..]);

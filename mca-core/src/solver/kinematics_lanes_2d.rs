@@ -127,6 +127,10 @@ mod avx2 {
         if !c.dl.is_empty() {
             dl.store(&mut c.dl[g..]);
         }
+        if !c.tau_dl.is_empty() {
+            let shear_work = F::splat(0.0).or(active, t_new.dot(dl));
+            c.tau_dl[g..g + W].copy_from_slice(&shear_work.lanes());
+        }
         if !c.dphi.is_empty() {
             c.dphi[g..g + W].copy_from_slice(&dphi.lanes());
         }

@@ -64,6 +64,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             ("pairs.closed_steps", cap(&p.closed_steps)),
             ("pairs.dr", cap(&p.dr)),
             ("pairs.dl", cap(&p.dl)),
+            ("pairs.tau_dl", cap(&p.tau_dl)),
             ("pairs.dphi", cap(&p.dphi)),
             ("pairs.active", cap(&p.active)),
             (

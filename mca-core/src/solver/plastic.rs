@@ -81,15 +81,18 @@ use super::config::PlasticIteration;
 pub(super) const NO_START: u32 = u32::MAX;
 
 /// The start-of-step values of a pair re-split in a step, recovered from its elastic
-/// update the first time (kept for the further passes of the step).
+/// update the first time (kept for the further passes of the step), and the factors of
+/// its last re-split, which the next one rescales.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct StartValues<D: Dim> {
+pub(super) struct StartValues {
     /// Normal specific force (Pa) and lever arm of `i` (m).
     pub(super) start: [Real; 2],
-    /// Shear specific force, Pa (rotated to this step's frame).
-    pub(super) tau0: D::Vector,
-    /// Couple, N m.
-    pub(super) couple0: D::AngVector,
+    /// The factor `C / soft` of the last re-split: the pair's shear is the elastic
+    /// update's times this (1 for the elastic update).
+    pub(super) shear_factor: Real,
+    /// The factor `(M_i + M_j) / 2` of the last re-split on the couple increment (1 for
+    /// the elastic update).
+    pub(super) couple_factor: Real,
     /// The pair.
     pub(super) pair: u32,
 }
@@ -122,7 +125,7 @@ pub(super) struct PlasticWork<D: Dim, St> {
     /// Per chunk of pairs ([`CHUNK`]): the start-of-step values of its pairs re-split in
     /// this step, in the order they were first re-split. Only pairs touching a yielding
     /// automaton have one.
-    pub(super) starts: Vec<Vec<StartValues<D>>>,
+    pub(super) starts: Vec<Vec<StartValues>>,
     /// Per chunk: the largest residual and the five sums of the Anderson coefficients
     /// (`df_1.f`, `df_1.df_1`, `df_1.df_2`, `df_2.df_2`, `df_2.f`).
     pub(super) residual: Vec<[Real; 6]>,

@@ -2,11 +2,13 @@
 //! yielding automaton is re-split from its start-of-step values with the secant side
 //! stiffnesses `2 G M` and the side laws `a_k + b_k x_k`,
 //! `a_k = p_3k + M_k (sigma_p^n + c_k Delta p_k - p_3k)`, `b_k = 2 G_k M_k`, so both
-//! sides carry one shared force (Newton's third law). The start-of-step values are
-//! recovered from the elastic update the first time a pair is re-split in a step and
-//! kept for the further passes of the consistent return ([`super::plastic`]), in a list
-//! of the pairs re-split in the step (so a specimen pays for the pairs near yielding
-//! automata only). Runs in parallel over pairs; each fixed chunk of pairs keeps the
+//! sides carry one shared force (Newton's third law). The start-of-step normal force and
+//! lever arm are recovered from the elastic update the first time a pair is re-split in
+//! a step and kept for the further passes of the consistent return
+//! ([`super::plastic`]), with the factors of the last re-split on the shear and the
+//! couple increment, which the next pass rescales, in a list of the pairs re-split in
+//! the step (so a specimen pays for the pairs near yielding automata only, 40 bytes
+//! each). Runs in parallel over pairs; each fixed chunk of pairs keeps the
 //! list of its own pairs, and the work is summed per chunk, then over chunks in order,
 //! so nothing depends on the thread count.
 
@@ -33,7 +35,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let p = &mut self.pairs;
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
         let pivot3 = &w.pivot3;
-        let (dr_all, dl_all, normal) = (&p.dr, &p.dl, &p.normal);
+        let (dr_all, tau_dl, normal) = (&p.dr, &p.tau_dl, &p.normal);
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
             p.sigma.par_chunks_mut(CHUNK),
@@ -66,7 +68,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let dpi = ci.c * au.dpivot[i];
                     let dpj = cj.c * au.dpivot[j];
                     let dr = dr_all[k];
-                    let dl = dl_all[k];
                     // The kinematics' rotation increment: the spins are unchanged until
                     // the second half kick.
                     let dphi = (au.angvel[j] - au.angvel[i]) * dt;
@@ -78,8 +79,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let ds_el = normal_increment(dr, c, w, dpi, dpj);
                         let sv = StartValues {
                             start: [sigma[l] - ds_el, lever[l] - qi * (ds_el - dpi) / ci.two_g],
-                            tau0: tau[l] - dl * (1.0 / c),
-                            couple0: couple[l] - dm_el,
+                            shear_factor: 1.0,
+                            couple_factor: 1.0,
                             pair: k as u32,
                         };
                         if starts.len() == starts.capacity() {
@@ -101,11 +102,21 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let (bi, bj) = (ci.two_g * mi, cj.two_g * mj);
                     let soft = qi / bi + qj / bj;
                     let s_new = (dr + ai * qi / bi + aj * qj / bj) / soft;
-                    let t_new = (dl + sv.tau0 * pc.compliance) * (1.0 / soft);
-                    let m_new = sv.couple0 + dm_el * (0.5 * (mi + mj));
+                    // The shear is the elastic update's, rescaled from the compliance
+                    // `C` to the secant `soft`: `(dl + tau_0 C) / soft`; its work changes
+                    // with the factor, along the sliding increment. The couple
+                    // increment is the elastic one times the mean factor `M`. Both
+                    // rescale the last re-split's values (`M > 0`, so `soft` is finite).
+                    let shear_factor = pc.compliance / soft;
+                    let couple_factor = 0.5 * (mi + mj);
+                    let t_new = tau[l] * (shear_factor / sv.shear_factor);
+                    let m_new = couple[l] + dm_el * (couple_factor - sv.couple_factor);
+                    let kept = &mut starts[slot[l] as usize];
+                    (kept.shear_factor, kept.couple_factor) = (shear_factor, couple_factor);
                     lever[l] = lever_old + qi * (s_new - ai) / bi;
                     work += pc.area
-                        * (0.5 * (s_new - sigma[l]) * dr + (t_new - tau[l]).dot(&dl) * 0.5)
+                        * (0.5 * (s_new - sigma[l]) * dr
+                            + (shear_factor - sv.shear_factor) * tau_dl[k] * 0.5)
                         + (m_new - couple[l]).dot(&dphi) * 0.5;
                     sigma[l] = s_new;
                     tau[l] = t_new;

@@ -97,8 +97,13 @@ pub struct Pairs<D: Dim> {
     /// Distance increment of this step (the part that enters the normal law), m.
     pub dr: Vec<Real>,
     /// Tangential sliding increment of this step, m (kept only for the passes after the
-    /// pair update: plasticity, contacts and switching; empty otherwise).
+    /// pair update with contacts and switching; empty otherwise).
     pub dl: Vec<D::Vector>,
+    /// `tau . dl` of this step's elastic shear update: the shear after the increment
+    /// against the sliding increment (0 for pairs that transmit no force), Pa m. Kept
+    /// for the plastic re-split, which rescales the shear and so its work; empty
+    /// otherwise.
+    pub tau_dl: Vec<Real>,
     /// Relative rotation increment of this step, rad (kept as `dl`; empty otherwise).
     pub dphi: Vec<D::AngVector>,
     /// Whether the pair transmits force this step.
@@ -217,6 +222,7 @@ impl<D: Dim> Pairs<D> {
             closed_steps: vec![0; m],
             dr: vec![0.0; m],
             dl: vec![D::Vector::zero(); m],
+            tau_dl: Vec::new(),
             dphi: vec![D::AngVector::zero(); m],
             active: vec![true; m],
         };
@@ -273,6 +279,9 @@ impl<D: Dim> Pairs<D> {
         self.closed_steps.push(0);
         self.dr.push(0.0);
         self.dl.push(D::Vector::zero());
+        if self.tau_dl.len() + 1 == self.ij.len() {
+            self.tau_dl.push(0.0);
+        }
         self.dphi.push(D::AngVector::zero());
         self.active.push(gap <= 0.0);
     }
@@ -300,18 +309,24 @@ impl<D: Dim> Pairs<D> {
         compact(&mut self.closed_steps, keep);
         compact(&mut self.dr, keep);
         compact(&mut self.dl, keep);
+        compact(&mut self.tau_dl, keep);
         compact(&mut self.dphi, keep);
         compact(&mut self.active, keep);
     }
 
-    /// Sizes the per-step increments: `dl` one entry per pair when `sliding`, `dphi`
-    /// when `rotation`, none otherwise (they are scratch of a step, so their values do
-    /// not matter).
-    pub(super) fn fit_increments(&mut self, sliding: bool, rotation: bool) {
+    /// Sizes the per-step increments: `dl` one entry per pair when `sliding`, `tau_dl`
+    /// when `shear_work`, `dphi` when `rotation`, none otherwise (they are scratch of a
+    /// step, so their values do not matter).
+    pub(super) fn fit_increments(&mut self, sliding: bool, shear_work: bool, rotation: bool) {
         if sliding {
             self.dl.resize(self.len(), D::Vector::zero());
         } else {
             self.dl = Vec::new();
+        }
+        if shear_work {
+            self.tau_dl.resize(self.len(), 0.0);
+        } else {
+            self.tau_dl = Vec::new();
         }
         if rotation {
             self.dphi.resize(self.len(), D::AngVector::zero());
