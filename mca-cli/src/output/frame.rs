@@ -99,7 +99,8 @@ impl Frame {
                 f.link_normal.push(p.sigma[k]);
                 f.link_force.push(p.sigma[k] * p.constants(k).area);
                 f.link_shear.push(p.tau[k].norm());
-                f.link_strain.push((p.dist[k] - p.dist0[k]) / p.dist0[k]);
+                let r0 = p.reference_distance(k, &solver.automata.ref_pos);
+                f.link_strain.push((p.dist[k] - r0) / r0);
                 let open = state != pair_state::LINKED && !p.active[k];
                 f.link_gap.push(if open { p.gap[k].max(0.0) } else { 0.0 });
             }

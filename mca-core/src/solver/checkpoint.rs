@@ -322,7 +322,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         w.f64s("pairs.area", 1, p.per_pair(|c| c.area));
         w.f64s("pairs.q0", 2, p.per_pair(|c| c.q0).concat());
         w.f64s("pairs.lever", 1, p.lever.clone());
-        w.f64s("pairs.dist0", 1, p.dist0.clone());
+        let dist0 = (0..p.len()).map(|k| p.reference_distance(k, &a.ref_pos));
+        w.f64s("pairs.dist0", 1, dist0.collect());
         w.f64s("pairs.dist", 1, p.dist.clone());
         w.vectors("pairs.normal", &p.normal);
         w.f64s("pairs.sigma", 1, p.sigma.clone());

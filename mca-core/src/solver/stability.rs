@@ -81,11 +81,8 @@ where
     cfg.check_every = 0;
     let fresh = || Solver::new(packing, response.clone(), criterion.clone(), cfg);
     let probe = fresh()?;
-    let r0 = probe
-        .pairs
-        .dist0
-        .iter()
-        .cloned()
+    let r0 = (0..probe.pairs.len())
+        .map(|k| probe.pairs.reference_distance(k, &probe.automata.ref_pos))
         .fold(Real::INFINITY, Real::min);
     let e = PROBE * r0;
     let dt = cfg.dt;

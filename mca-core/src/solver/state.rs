@@ -75,7 +75,9 @@ pub struct Pairs<D: Dim> {
     pub classes: PairClasses,
     /// Current lever arm `q_ij` of `i`, m (`q_ji = r - q_ij`).
     pub lever: Vec<Real>,
-    /// Reference distance `r0`, m.
+    /// Reference distance `r0`, m, kept in scenes with switching (whose new contacts have
+    /// their own); empty otherwise, where it is the distance of the reference positions:
+    /// use [`Pairs::reference_distance`].
     pub dist0: Vec<Real>,
     /// Distance at the end of the last step, m.
     pub dist: Vec<Real>,
@@ -357,7 +359,9 @@ impl<D: Dim> Pairs<D> {
     }
 
     /// Sizes the state of unlinked pairs `gap` and `closed_steps`: one entry per pair
-    /// when `keep` (a scene with switching), none otherwise. Entries added are 0.
+    /// when `keep` (a scene with switching), none otherwise (entries added are 0); and
+    /// drops the reference distances `dist0` unless `keep` (they follow from the
+    /// reference positions).
     pub(super) fn fit_unlinked(&mut self, keep: bool) {
         if keep {
             self.gap.resize(self.len(), 0.0);
@@ -365,6 +369,20 @@ impl<D: Dim> Pairs<D> {
         } else {
             self.gap = Vec::new();
             self.closed_steps = Vec::new();
+            self.dist0 = Vec::new();
+        }
+    }
+
+    /// Reference distance `r0` of pair `k`, m: the kept one, or that of the reference
+    /// positions `ref_pos` (m) of its automata (the same value).
+    #[inline]
+    pub fn reference_distance(&self, k: usize, ref_pos: &[D::Vector]) -> Real {
+        match self.dist0.get(k) {
+            Some(&r0) => r0,
+            None => {
+                let [i, j] = self.ij[k];
+                (ref_pos[j as usize] - ref_pos[i as usize]).norm()
+            }
         }
     }
 

@@ -5,7 +5,7 @@
 
 use super::*;
 use crate::material::IsotropicElastic;
-use crate::math::SymTensor;
+use crate::math::{SymTensor, D3};
 use crate::test_packings::{cubic, square};
 
 /// Elastic response for one material, local to these tests.
@@ -365,5 +365,30 @@ fn stresses_on_demand_equal_the_gathered_ones() {
             ..
         }) => {}
         other => panic!("expected a non-finite force at automaton 3, got {other:?}"),
+    }
+}
+
+/// Without switching the reference distances are not stored: they are those of the
+/// reference positions, the same bits as the distances the pairs start from, also after
+/// the automata moved.
+#[test]
+fn reference_distances_follow_from_reference_positions() {
+    let mut seed = 7u64;
+    let packing = cubic(5, 1e-3, move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+        0.02 * ((seed >> 11) as Real / (1u64 << 53) as Real - 0.5)
+    });
+    let cfg = SolverConfig::new(StressMode::ThreeD, 1e-8);
+    let mut s: Solver<D3, Elastic> = Solver::new(&packing, Elastic(al()), Never, cfg).unwrap();
+    assert!(s.pairs.dist0.is_empty());
+    let start = s.pairs.dist.clone();
+    for a in 0..s.automata.len() {
+        s.automata.vel[a] = D3::vector(&[a as Real, 0.5, -(a as Real)]) * 1e-3;
+    }
+    s.run(5).unwrap();
+    assert_ne!(s.pairs.dist, start, "nothing moved");
+    for (k, r) in start.iter().enumerate() {
+        let r0 = s.pairs.reference_distance(k, &s.automata.ref_pos);
+        assert_eq!(r0.to_bits(), r.to_bits(), "pair {k}");
     }
 }

@@ -128,7 +128,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 if !p.active[k] {
                     continue;
                 }
-                let strain = (p.dist[k] - p.dist0[k]) / p.dist0[k];
+                let r0 = p.reference_distance(k, &self.automata.ref_pos);
+                let strain = (p.dist[k] - r0) / r0;
                 if strain < -lim.max_overlap {
                     let [i, j] = p.ij[k];
                     return Err(Error::Unstable {
@@ -137,8 +138,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         why: format!(
                             "automata {i} and {j} overlap: their distance is {:.1} % of the \
                              reference {:.3e} m (limit {:.0} % compression)",
-                            100.0 * p.dist[k] / p.dist0[k],
-                            p.dist0[k],
+                            100.0 * p.dist[k] / r0,
+                            r0,
                             100.0 * lim.max_overlap
                         ),
                         hint: self.likely_cause(),

@@ -210,11 +210,8 @@ fn bounds<D: Setup, R: ResponseFunction<D>, Sw: SwitchingCriterion<D>>(
         .sum::<Real>()
         .sqrt();
     let x_max = s.automata.pos.iter().map(|x| x.norm()).fold(0.0, Real::max);
-    let r0 = s
-        .pairs
-        .dist0
-        .iter()
-        .cloned()
+    let r0 = (0..s.pairs.len())
+        .map(|k| s.pairs.reference_distance(k, &s.automata.ref_pos))
         .fold(Real::INFINITY, Real::min);
     let roundoff = 8.0 * EPS * x_max / (r0 * frob);
     let d = D::N as Real;
