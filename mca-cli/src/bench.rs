@@ -46,8 +46,13 @@ pub struct BenchRun {
     pub threads: usize,
     /// Steps timed (after the warm-up).
     pub steps: u64,
-    /// Wall time of the timed steps, s.
+    /// Wall time of the timed steps, s (the median of `wall_s_runs`).
     pub wall_s: f64,
+    /// Times this run was made (`--repeat`); the fields are those of the run of median
+    /// wall time.
+    pub repeats: usize,
+    /// Wall time of every repetition in the order they ran, s.
+    pub wall_s_runs: Vec<f64>,
     /// Automaton-steps per second.
     pub automaton_steps_per_s: f64,
     /// Heap bytes of the solver (all automaton and pair state, incidence, scratch) per
@@ -199,6 +204,8 @@ fn time<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         threads: spec.threads,
         steps,
         wall_s: wall,
+        repeats: 1,
+        wall_s_runs: vec![wall],
         automaton_steps_per_s: rate,
         bytes_per_automaton: s.heap_bytes() as f64 / n as f64,
         memory: s
@@ -312,12 +319,74 @@ fn specs(quick: bool, threads: &[usize]) -> Vec<Spec> {
     v
 }
 
-/// Runs the bench and prints a table; writes JSON to `json` when given.
+/// The run of median wall time among repetitions of one run (the lower median of an
+/// even count), with every repetition's wall time.
+fn median_run(mut reps: Vec<BenchRun>) -> BenchRun {
+    let walls: Vec<f64> = reps.iter().map(|r| r.wall_s).collect();
+    let mut order: Vec<usize> = (0..reps.len()).collect();
+    order.sort_by(|&a, &b| walls[a].total_cmp(&walls[b]));
+    let mut r = reps.swap_remove(order[(order.len() - 1) / 2]);
+    r.repeats = walls.len();
+    r.wall_s_runs = walls;
+    r
+}
+
+/// The table line and the notes of one run.
+fn describe(r: &BenchRun) -> Vec<String> {
+    let mut lines = vec![format!(
+        "{:<12} {:<16} {:<5} {:>9} {:>3} {:>6} {:>8.3} {:>11.3e} {:>8.1} {:>7.0} {:>6.2}",
+        r.model,
+        r.dimension,
+        r.lattice,
+        r.automata,
+        r.threads,
+        r.steps,
+        r.wall_s,
+        r.automaton_steps_per_s,
+        r.ns_per_automaton_step,
+        r.bytes_per_automaton,
+        r.sweeps_per_step
+    )];
+    if r.repeats > 1 {
+        let min = r.wall_s_runs.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = r.wall_s_runs.iter().copied().fold(0.0, f64::max);
+        lines.push(format!(
+            "    median of {} runs; wall {:.3}-{:.3} s",
+            r.repeats, min, max
+        ));
+    }
+    if let Some(c) = r.cpu_s.filter(|&c| c > 0.0) {
+        lines.push(format!(
+            "    cpu {:.3} s: {:.3e} automaton-steps per CPU-second",
+            c,
+            r.automata as f64 * r.steps as f64 / c
+        ));
+    }
+    if r.plastic_steps > 0 {
+        lines.push(format!(
+            "    {} yielding steps, {:.2} plastic corrector passes per yielding step",
+            r.plastic_steps, r.plastic_passes_per_step
+        ));
+    }
+    let total: f64 = r.phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
+    let phases: Vec<String> = r
+        .phases
+        .iter()
+        .filter(|p| p.1 > 0.0)
+        .map(|(k, v)| format!("{k} {:.0}%", 100.0 * v / total))
+        .collect();
+    lines.push(format!("    {}", phases.join(", ")));
+    lines
+}
+
+/// Runs the bench, each run `repeat` times (the runs of a round in turn), and prints a
+/// table of the runs of median wall time; writes JSON to `json` when given.
 pub fn main(
     quick: bool,
     json: Option<&Path>,
     threads: Option<usize>,
     filter: Option<&str>,
+    repeat: usize,
 ) -> Result<()> {
     let threads: Vec<usize> = match threads {
         Some(t) => vec![t.max(1)],
@@ -344,7 +413,7 @@ pub fn main(
         }
     };
     say(format!("mca bench on {machine}"));
-    say(format!(
+    let header = format!(
         "{:<12} {:<16} {:<5} {:>9} {:>3} {:>6} {:>8} {:>11} {:>8} {:>7} {:>6}",
         "model",
         "dimension",
@@ -357,58 +426,48 @@ pub fn main(
         "ns/a-s",
         "B/aut",
         "sweeps"
-    ));
-    let mut runs = Vec::new();
-    for spec in specs(quick, &threads) {
-        let label = format!(
-            "{}/{}/{}",
-            spec.model.name(),
-            if spec.dim == 3 { "3d" } else { "2d" },
-            spec.target
-        );
-        if filter.is_some_and(|f| !label.contains(f)) {
-            continue;
+    );
+    let repeat = repeat.max(1);
+    if repeat == 1 {
+        say(header.clone());
+    }
+    let chosen: Vec<(String, Spec)> = specs(quick, &threads)
+        .into_iter()
+        .map(|spec| {
+            let label = format!(
+                "{}/{}/{}",
+                spec.model.name(),
+                if spec.dim == 3 { "3d" } else { "2d" },
+                spec.target
+            );
+            (label, spec)
+        })
+        .filter(|(label, _)| filter.is_none_or(|f| label.contains(f)))
+        .collect();
+    let mut reps: Vec<Vec<BenchRun>> = vec![Vec::new(); chosen.len()];
+    for round in 0..repeat {
+        for ((label, spec), done) in chosen.iter().zip(&mut reps) {
+            let r = match spec.dim {
+                2 => run_dim::<D2>(spec, work)?,
+                _ => run_dim::<D3>(spec, work)?,
+            };
+            if repeat == 1 {
+                describe(&r).into_iter().for_each(&say);
+            } else {
+                say(format!(
+                    "round {}/{repeat}: {label} on {} thread(s): {:.1} ns/a-s",
+                    round + 1,
+                    spec.threads,
+                    r.ns_per_automaton_step
+                ));
+            }
+            done.push(r);
         }
-        let r = match spec.dim {
-            2 => run_dim::<D2>(&spec, work)?,
-            _ => run_dim::<D3>(&spec, work)?,
-        };
-        say(format!(
-            "{:<12} {:<16} {:<5} {:>9} {:>3} {:>6} {:>8.3} {:>11.3e} {:>8.1} {:>7.0} {:>6.2}",
-            r.model,
-            r.dimension,
-            r.lattice,
-            r.automata,
-            r.threads,
-            r.steps,
-            r.wall_s,
-            r.automaton_steps_per_s,
-            r.ns_per_automaton_step,
-            r.bytes_per_automaton,
-            r.sweeps_per_step
-        ));
-        if let Some(c) = r.cpu_s.filter(|&c| c > 0.0) {
-            say(format!(
-                "    cpu {:.3} s: {:.3e} automaton-steps per CPU-second",
-                c,
-                r.automata as f64 * r.steps as f64 / c
-            ));
-        }
-        if r.plastic_steps > 0 {
-            say(format!(
-                "    {} yielding steps, {:.2} plastic corrector passes per yielding step",
-                r.plastic_steps, r.plastic_passes_per_step
-            ));
-        }
-        let total: f64 = r.phases.iter().map(|p| p.1).sum::<f64>().max(1e-12);
-        let line: Vec<String> = r
-            .phases
-            .iter()
-            .filter(|p| p.1 > 0.0)
-            .map(|(k, v)| format!("{k} {:.0}%", 100.0 * v / total))
-            .collect();
-        say(format!("    {}", line.join(", ")));
-        runs.push(r);
+    }
+    let runs: Vec<BenchRun> = reps.into_iter().map(median_run).collect();
+    if repeat > 1 {
+        say(header);
+        runs.iter().flat_map(describe).for_each(&say);
     }
     let report = BenchReport { machine, runs };
     match json {
@@ -420,4 +479,52 @@ pub fn main(
         None => {}
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run_of(wall_s: f64, steps: u64) -> BenchRun {
+        BenchRun {
+            model: "elastic".into(),
+            dimension: "3d".into(),
+            lattice: "fcc".into(),
+            automata: 10,
+            pairs: 60,
+            threads: 1,
+            steps,
+            wall_s,
+            repeats: 1,
+            wall_s_runs: vec![wall_s],
+            automaton_steps_per_s: 10.0 * steps as f64 / wall_s,
+            bytes_per_automaton: 1000.0,
+            memory: Vec::new(),
+            ns_per_automaton_step: 1e8 * wall_s / steps as f64,
+            cpu_s: None,
+            sweeps_per_step: 1.0,
+            plastic_steps: 0,
+            plastic_passes_per_step: 0.0,
+            mean_stress: String::new(),
+            phases: Vec::new(),
+        }
+    }
+
+    /// The reported repetition is the one of median wall time (the lower one of an even
+    /// count), with all of its fields, and every wall time in the order run.
+    #[test]
+    fn repetitions_report_the_median_run() {
+        let r = median_run(vec![run_of(3.0, 1), run_of(1.0, 2), run_of(2.0, 3)]);
+        assert_eq!((r.wall_s, r.steps, r.repeats), (2.0, 3, 3));
+        assert_eq!(r.wall_s_runs, vec![3.0, 1.0, 2.0]);
+        let r = median_run(vec![
+            run_of(4.0, 1),
+            run_of(1.0, 2),
+            run_of(2.0, 3),
+            run_of(3.0, 4),
+        ]);
+        assert_eq!((r.wall_s, r.steps), (2.0, 3));
+        let r = median_run(vec![run_of(5.0, 7)]);
+        assert_eq!((r.wall_s, r.repeats, r.wall_s_runs.len()), (5.0, 1, 1));
+    }
 }

@@ -114,10 +114,14 @@ enum Command {
         /// Only runs whose `model/dimension/target size` contains this (e.g. `elastic/3d`).
         #[arg(long)]
         filter: Option<String>,
+        /// Repeat every run this many times, the runs of one round in turn, and report
+        /// the one of median wall time (for shared, noisy machines).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+        repeat: u32,
         /// Instead of the throughput runs: error in E and nu against wall time of the
         /// uniaxial elastic test at several resolutions and two time steps (CSV and
         /// plot into `--out`; one thread unless `--threads`).
-        #[arg(long, conflicts_with_all = ["json", "filter"])]
+        #[arg(long, conflicts_with_all = ["json", "filter", "repeat"])]
         work_precision: bool,
         /// Output folder of `--work-precision`.
         #[arg(long, default_value = "work-precision", requires = "work_precision")]
@@ -230,8 +234,15 @@ fn dispatch(cmd: Command) -> Result<()> {
             json,
             threads,
             filter,
+            repeat,
             ..
-        } => bench::main(quick, json.as_deref(), threads, filter.as_deref()),
+        } => bench::main(
+            quick,
+            json.as_deref(),
+            threads,
+            filter.as_deref(),
+            repeat as usize,
+        ),
     }
 }
 
