@@ -142,7 +142,7 @@ pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{Mask, F, V, W};
+    use super::super::lanes::{pair_ends, Mask, F, V, W};
     use super::{Chunk, Shared};
     use crate::math::small_angle::{series_sin_cos, SERIES_BELOW};
     use crate::math::Real;
@@ -182,9 +182,7 @@ mod avx2 {
     fn group(s: &Shared, c: &mut Chunk, g: usize, work: &mut Real) {
         let dt = F::splat(s.dt);
         let k0 = c.base + g;
-        let pair: [[u32; 2]; W] = std::array::from_fn(|l| s.ij[k0 + l]);
-        let i: [usize; W] = pair.map(|p| p[0] as usize);
-        let j: [usize; W] = pair.map(|p| p[1] as usize);
+        let (i, j) = pair_ends(s.ij, k0);
         let d = V::gather(s.pos, j) - V::gather(s.pos, i);
         let r = d.norm();
         let n = d * (F::splat(1.0) / r);

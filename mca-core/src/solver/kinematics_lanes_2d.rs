@@ -29,7 +29,7 @@ pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{Mask, F, V2, W};
+    use super::super::lanes::{pair_ends, Mask, F, V2, W};
     use super::{Chunk2, Shared2};
     use crate::math::Real;
     use crate::solver::kinematics::close_gap;
@@ -53,9 +53,7 @@ mod avx2 {
     fn group(s: &Shared2, c: &mut Chunk2, g: usize, work: &mut Real) {
         let dt = F::splat(s.dt);
         let k0 = c.base + g;
-        let pair: [[u32; 2]; W] = from_fn(|l| s.ij[k0 + l]);
-        let i: [usize; W] = pair.map(|p| p[0] as usize);
-        let j: [usize; W] = pair.map(|p| p[1] as usize);
+        let (i, j) = pair_ends(s.ij, k0);
         let d = V2::gather(s.pos, j) - V2::gather(s.pos, i);
         let r = d.norm();
         let n = d * (F::splat(1.0) / r);

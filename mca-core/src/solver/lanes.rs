@@ -313,6 +313,13 @@ impl V2 {
     }
 }
 
+/// The automata `i` and `j` of the four pairs `k0..k0 + 4` of `ij`.
+#[inline(always)]
+pub(super) fn pair_ends(ij: &[[u32; 2]], k0: usize) -> ([usize; W], [usize; W]) {
+    let pair: &[[u32; 2]; W] = ij[k0..k0 + W].try_into().expect("four pairs");
+    (pair.map(|p| p[0] as usize), pair.map(|p| p[1] as usize))
+}
+
 /// Whether the processor has AVX2 (detected once, then cached by the standard library).
 #[inline]
 pub(super) fn has_avx2() -> bool {

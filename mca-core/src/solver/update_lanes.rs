@@ -53,7 +53,7 @@ pub(super) fn run(
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{F, W};
+    use super::super::lanes::{pair_ends, F, W};
     use super::Shared;
     use crate::material::SplitConstants;
     use crate::math::Real;
@@ -76,8 +76,7 @@ mod avx2 {
             if !on.contains(&true) {
                 continue;
             }
-            let i: [usize; W] = from_fn(|l| s.ij[k0 + l][0] as usize);
-            let j: [usize; W] = from_fn(|l| s.ij[k0 + l][1] as usize);
+            let (i, j) = pair_ends(s.ij, k0);
             let ci: [&SplitConstants; W] = i.map(|a| &s.consts[s.material[a] as usize]);
             let cj: [&SplitConstants; W] = j.map(|a| &s.consts[s.material[a] as usize]);
             let pc: [&PairConstants; W] = from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
