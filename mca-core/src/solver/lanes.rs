@@ -192,17 +192,12 @@ impl V {
     #[inline(always)]
     pub(super) fn gather(at: &[[Real; 3]], idx: [usize; W]) -> V {
         let v: [&[Real; 3]; W] = idx.map(|i| &at[i]);
-        // SAFETY: AVX2 is enabled (module invariant); each 16-byte load reads the
-        // first two values of one (bounds-checked) vector, unaligned.
-        unsafe {
-            let xy = v.map(|a| _mm_loadu_pd(a.as_ptr()));
-            let a = _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[0]), xy[2], 1); // x0 y0 x2 y2
-            let b = _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[1]), xy[3], 1); // x1 y1 x3 y3
-            V {
-                x: F(_mm256_unpacklo_pd(a, b)),
-                y: F(_mm256_unpackhi_pd(a, b)),
-                z: F::new(v.map(|a| a[2])),
-            }
+        // SAFETY: each pointer is to a (bounds-checked) vector of three values.
+        let V2 { x, y } = unsafe { V2::gather_xy(v.map(|a| a.as_ptr())) };
+        V {
+            x,
+            y,
+            z: F::new(v.map(|a| a[2])),
         }
     }
     /// The vectors `at[0..W]`: three loads of the twelve values and a transpose.
@@ -272,11 +267,20 @@ impl V2 {
     /// The vectors `at[idx[l]]`: one 16-byte load each, interleaved into `x` and `y`.
     #[inline(always)]
     pub(super) fn gather(at: &[[Real; 2]], idx: [usize; W]) -> V2 {
-        let v: [&[Real; 2]; W] = idx.map(|i| &at[i]);
-        // SAFETY: AVX2 is enabled (module invariant); each 16-byte load reads one
-        // (bounds-checked) vector, unaligned.
+        // SAFETY: each pointer is to a (bounds-checked) vector of two values.
+        unsafe { V2::gather_xy(idx.map(|i| at[i].as_ptr())) }
+    }
+    /// The two values at each of the four pointers as the `x` and `y` of the four
+    /// vectors: one 16-byte load each, interleaved.
+    ///
+    /// # Safety
+    /// Each pointer can be read for two values (unaligned).
+    #[inline(always)]
+    unsafe fn gather_xy(at: [*const Real; W]) -> V2 {
+        // SAFETY: AVX2 is enabled (module invariant); the reads are the caller's
+        // contract.
         unsafe {
-            let xy = v.map(|a| _mm_loadu_pd(a.as_ptr()));
+            let xy = at.map(|p| _mm_loadu_pd(p));
             V2::from_halves(
                 _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[0]), xy[2], 1),
                 _mm256_insertf128_pd(_mm256_castpd128_pd256(xy[1]), xy[3], 1),
