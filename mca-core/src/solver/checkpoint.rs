@@ -596,8 +596,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             self.incidence = super::Incidence::new(n, &new_pairs.ij);
         }
         self.pairs = new_pairs;
-        self.pairs
-            .fit_increments(Self::KEEP_SLIDING, R::HAS_CORRECTION, Self::KEEP_ROTATION);
+        Self::fit_increments(&mut self.pairs);
         self.pairs.fit_unlinked(S::ACTIVE);
         self.pairs_changed();
         self.contacts.build_pos = build_pos;

@@ -391,6 +391,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             );
         }
         if !found.is_empty() {
+            Self::fit_increments(&mut self.pairs);
             self.incidence = Incidence::new(n, &self.pairs.ij);
         }
         let c = &mut self.contacts;

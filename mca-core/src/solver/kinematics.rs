@@ -9,7 +9,7 @@ use super::kinematics_lanes_2d as lanes_2d;
 use super::par::{ordered_sum, DisjointSlice, CHUNK};
 use super::state::pair_state;
 use super::update::couple_increment;
-use super::Solver;
+use super::{Pairs, Solver};
 use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
@@ -20,10 +20,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// passes after the pair update: the contact law and switching. Otherwise that
     /// array stays empty. (The plastic re-split needs only the shear's work, `tau_dl`.)
     pub(super) const KEEP_SLIDING: bool = S::ACTIVE;
+    /// Whether a step keeps `tau . dl` of every pair's elastic shear update
+    /// (`pairs.tau_dl`) for the plastic re-split, which rescales the shear and so its
+    /// work.
+    pub(super) const KEEP_SHEAR_WORK: bool = R::HAS_CORRECTION;
     /// Whether a step keeps the rotation increment of every pair (`pairs.dphi`) for the
     /// contact law and switching. (The plastic re-split recomputes it from the spins,
     /// which do not change before the second half kick.)
     pub(super) const KEEP_ROTATION: bool = S::ACTIVE;
+
+    /// Sizes the per-step increments of `pairs` that this solver keeps (after the pairs
+    /// are built, restored, or joined by new contacts).
+    pub(super) fn fit_increments(pairs: &mut Pairs<D>) {
+        pairs.fit_increments(
+            Self::KEEP_SLIDING,
+            Self::KEEP_SHEAR_WORK,
+            Self::KEEP_ROTATION,
+        );
+    }
 
     /// Steps 3-4 and the shear and couple part of step 5: distance change from
     /// positions, sliding of the contact point including the spins, relative rotation;
@@ -36,7 +50,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (ij, lever, state, class, rows) =
             (&p.ij, &p.lever, &p.state, &p.class, p.classes.rows());
         let (keep_dl, keep_dphi) = (Self::KEEP_SLIDING, Self::KEEP_ROTATION);
-        let keep_tau_dl = R::HAS_CORRECTION;
+        let keep_tau_dl = Self::KEEP_SHEAR_WORK;
         let (dl_all, tau_dl_all, dphi_all, gap_all) = (
             DisjointSlice::new(&mut p.dl[..]),
             DisjointSlice::new(&mut p.tau_dl[..]),

@@ -222,7 +222,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 ],
             }
         });
-        pairs.fit_increments(Self::KEEP_SLIDING, R::HAS_CORRECTION, Self::KEEP_ROTATION);
+        Self::fit_increments(&mut pairs);
         pairs.fit_unlinked(S::ACTIVE);
         let incidence = Incidence::new(automata.len(), &pairs.ij);
         let n = automata.len();

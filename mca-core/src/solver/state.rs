@@ -246,7 +246,8 @@ impl<D: Dim> Pairs<D> {
     /// face area `area` (m^2), lever arms `q0` (m) whose sum is the contact distance,
     /// current distance `r` (m) and unit normal `n` from `i` to `j`, compliance `c`
     /// (m/Pa) and series weight `w` of side `i`. The gap is `r - (q0_i + q0_j)`, or 0 if
-    /// the pair is first seen closer than that.
+    /// the pair is first seen closer than that. The per-step increments `dl`, `tau_dl`
+    /// and `dphi` are sized afterwards ([`Pairs::fit_increments`]).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn push_contact(
         &mut self,
@@ -280,11 +281,6 @@ impl<D: Dim> Pairs<D> {
         self.gap.push(gap);
         self.closed_steps.push(0);
         self.dr.push(0.0);
-        self.dl.push(D::Vector::zero());
-        if self.tau_dl.len() + 1 == self.ij.len() {
-            self.tau_dl.push(0.0);
-        }
-        self.dphi.push(D::AngVector::zero());
         self.active.push(gap <= 0.0);
     }
 
