@@ -114,7 +114,7 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     pub rigid: RigidBodies<D>,
     consts: Vec<SplitConstants>,
     pivot_work: mean_stress::PivotWork,
-    plastic_work: plastic::PlasticWork<D, R::State>,
+    plastic_work: plastic::PlasticWork<R::State>,
     // Whether `automata.stress`, `skew` and `pivot` belong to the last step (see
     // `stress_field`).
     stress_current: bool,

@@ -100,7 +100,7 @@ pub(super) struct StartValues {
 /// Scratch of the consistent return, sized with the solver (empty for elastic models),
 /// so a step allocates nothing.
 #[derive(Clone, Debug)]
-pub(super) struct PlasticWork<D: Dim, St> {
+pub(super) struct PlasticWork<St> {
     /// Start-of-step state of each owned automaton.
     pub(super) state0: Vec<St>,
     /// Trial `sigma_zz` of plane strain (PE-3), Pa.
@@ -115,8 +115,6 @@ pub(super) struct PlasticWork<D: Dim, St> {
     pub(super) history: Vec<[(Real, Real, u64); 2]>,
     /// Running count of corrector passes (the Anderson history's clock).
     pub(super) pass_clock: u64,
-    /// Face frame `F_i` of the last gather.
-    pub(super) frame: Vec<D::Sym>,
     /// Whether the automaton has a pair re-split this step.
     pub(super) affected: Vec<bool>,
     /// Per pair: the index of its start-of-step values in its chunk's list of `starts`
@@ -137,7 +135,7 @@ pub(super) struct PlasticWork<D: Dim, St> {
     pub(super) return_ratio: Vec<Real>,
 }
 
-impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
+impl<St: Copy + Default> PlasticWork<St> {
     /// Scratch for `n` automata and `m` pairs; empty when `plastic` is false.
     pub(super) fn new(plastic: bool, n: usize, m: usize) -> Self {
         let (n, m) = if plastic { (n, m) } else { (0, 0) };
@@ -150,7 +148,6 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             // Starts at 1: a zero stamp (a fresh or restored solver) never counts as
             // the previous pass, so the mixing only uses passes of the same step.
             pass_clock: 1,
-            frame: vec![D::Sym::default(); n],
             affected: vec![false; n],
             slot: vec![NO_START; m],
             starts: Vec::new(),
@@ -177,7 +174,6 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
         self.pivot3.resize(n, 0.0);
         self.next.resize(n, (1.0, 0.0));
         self.history.resize(n, [(1.0, 0.0, 0); 2]);
-        self.frame.resize(n, D::Sym::default());
         self.affected.resize(n, false);
         self.slot.resize(m, NO_START);
         self.m0.resize(n, 1.0);
@@ -199,7 +195,6 @@ impl<D: Dim, St: Copy + Default> PlasticWork<D, St> {
             + cap(&self.pivot3)
             + cap(&self.next)
             + cap(&self.history)
-            + cap(&self.frame)
             + cap(&self.affected)
             + cap(&self.slot)
             + cap(&self.starts)
@@ -279,9 +274,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mut passes = 0;
         loop {
             self.resplit_pairs();
-            self.gather_resplit();
             passes += 1;
-            let (residual, gamma) = self.consistent_return();
+            let (residual, gamma) = self.gather_and_return();
             if residual <= tol || passes >= max_passes.max(1) {
                 self.keep_return_ratio();
                 return passes;
@@ -347,28 +341,53 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         any
     }
 
-    /// Stresses, skews, pivots and face frames of the automata with a pair re-split this
-    /// step (one with start-of-step values); the others keep their trial values, which
-    /// are final.
-    fn gather_resplit(&mut self) {
+    /// Internal forces and torques of the automata with a pair re-split in this step
+    /// (after `gather_and_return` of the last pass); the others keep those gathered with
+    /// the trial stresses, which are final.
+    pub(super) fn gather_forces_of_resplit(&mut self) {
+        let affected = std::mem::take(&mut self.plastic_work.affected);
+        self.gather_forces_of(Some(&affected));
+        self.plastic_work.affected = affected;
+    }
+
+    /// Steps 2-4 for every automaton with a pair re-split this step (one with
+    /// start-of-step values), in one pass: its stress, skew and pivot gathered from the
+    /// re-split pairs with its face frame, then, for an owned automaton, the consistent
+    /// trial, the return from the start-of-step state (written to `automata.state`), the
+    /// residual and the plain update `(M, p_3)` into the scratch. The other automata
+    /// keep their trial values, which are final. Returns the largest residual and the
+    /// two Anderson coefficients of the update (`commit_return`).
+    fn gather_and_return(&mut self) -> (Real, [Real; 2]) {
+        let dt = self.config.dt;
         let mode = self.config.mode;
+        let zz = mode.has_virtual_zz();
         let (p, inc) = (&self.pairs, &self.incidence);
         let uniform = p.uniform();
         let au = &mut self.automata;
         let w = &mut self.plastic_work;
-        let slot = &w.slot;
+        let owned = au.owned;
+        let response = &self.response;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
+        let (material, rf) = (&au.material, &au.return_factor);
+        let (slot, state0, szz_trial, pivot3, history) =
+            (&w.slot, &w.state0, &w.szz_trial, &w.pivot3, &w.history);
+        w.pass_clock += 1;
+        let clock = w.pass_clock;
+        let mut parts = std::mem::take(&mut w.residual);
         (
             au.stress.par_chunks_mut(CHUNK),
             au.skew.par_chunks_mut(CHUNK),
             au.pivot.par_chunks_mut(CHUNK),
-            w.frame.par_chunks_mut(CHUNK),
+            au.state.par_chunks_mut(CHUNK),
             w.affected.par_chunks_mut(CHUNK),
+            w.next.par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (stress, skew, pivot, frame, affected))| {
+            .map(|(c, (stress, skew, pivot, state, affected, next))| {
                 let base = c * CHUNK;
+                let (mut worst, mut ff, mut dd): (Real, Real, Real) = (0.0, 0.0, 0.0);
+                let (mut a12, mut a22, mut b2): (Real, Real, Real) = (0.0, 0.0, 0.0);
                 for l in 0..stress.len() {
                     let a = base + l;
                     let hit = inc
@@ -391,61 +410,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     stress[l] = g.stress;
                     skew[l] = g.skew;
                     pivot[l] = g.pivot;
-                    frame[l] = g.frame;
-                }
-            });
-    }
-
-    /// Internal forces and torques of the automata with a pair re-split in this step
-    /// (after `gather_resplit` of the last pass); the others keep those gathered with
-    /// the trial stresses, which are final.
-    pub(super) fn gather_forces_of_resplit(&mut self) {
-        let affected = std::mem::take(&mut self.plastic_work.affected);
-        self.gather_forces_of(Some(&affected));
-        self.plastic_work.affected = affected;
-    }
-
-    /// Steps 3-4 for every owned automaton with a re-split pair: consistent trial,
-    /// return from the start-of-step state (written to `automata.state`), residual, and
-    /// the plain update `(M, p_3)` into the scratch. Returns the largest residual and
-    /// the two Anderson coefficients of the update (`commit_return`).
-    fn consistent_return(&mut self) -> (Real, [Real; 2]) {
-        let dt = self.config.dt;
-        let zz = self.config.mode.has_virtual_zz();
-        let au = &mut self.automata;
-        let w = &mut self.plastic_work;
-        let owned = au.owned;
-        let response = &self.response;
-        let (material, stress, rf) = (&au.material, &au.stress, &au.return_factor);
-        let (state0, szz_trial, pivot3, frame, affected, history) = (
-            &w.state0,
-            &w.szz_trial,
-            &w.pivot3,
-            &w.frame,
-            &w.affected,
-            &w.history,
-        );
-        w.pass_clock += 1;
-        let clock = w.pass_clock;
-        let mut parts = std::mem::take(&mut w.residual);
-        (
-            au.state[..owned].par_chunks_mut(CHUNK),
-            w.next[..owned].par_chunks_mut(CHUNK),
-        )
-            .into_par_iter()
-            .enumerate()
-            .map(|(c, (state, next))| {
-                let base = c * CHUNK;
-                let (mut worst, mut ff, mut dd): (Real, Real, Real) = (0.0, 0.0, 0.0);
-                let (mut a12, mut a22, mut b2): (Real, Real, Real) = (0.0, 0.0, 0.0);
-                for l in 0..state.len() {
-                    let a = base + l;
-                    if !affected[a] {
+                    if a >= owned {
                         continue;
                     }
+                    let frame = g.frame;
                     let (m, p3) = (rf[a], pivot3[a]);
-                    let pf = frame[a] * p3;
-                    let mut trial = pf + (stress[a] - pf) * (1.0 / m);
+                    let pf = frame * p3;
+                    let mut trial = pf + (g.stress - pf) * (1.0 / m);
                     if zz {
                         trial.set_zz(szz_trial[a]);
                     }
@@ -454,7 +425,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     state[l] = st;
                     let t3 = trial.to_sym3();
                     let target = m_rr * dev_norm(&t3);
-                    let now = dev_norm(&stress[a].to_sym3());
+                    let now = dev_norm(&g.stress.to_sym3());
                     let r = if target > 0.0 {
                         (now - target).abs() / target
                     } else if now > 0.0 {
@@ -467,7 +438,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let g = if m_rr >= 1.0 {
                         1.0
                     } else {
-                        let fa = (frame[a] * p3n).to_sym3().deviator();
+                        let fa = (frame * p3n).to_sym3().deviator();
                         let fb = t3.deviator() - fa;
                         surface_factor(&fa, &fb, target, m_rr)
                     };
