@@ -84,7 +84,7 @@ impl Frame {
         f.mean_stress = stress[..n].iter().map(|s| s.mean()).collect();
         f.von_mises = stress[..n].iter().map(|s| s.von_mises()).collect();
         f.plastic_strain = a.state[..n].iter().map(R::plastic_strain).collect();
-        f.damage = a.broken[..n].to_vec();
+        f.damage = (0..n).map(|i| a.broken_of(i)).collect();
         f.material = a.material[..n].to_vec();
         if pairs {
             let p = &solver.pairs;

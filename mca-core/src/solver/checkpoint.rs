@@ -295,8 +295,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         w.vectors("automata.skew", &skew);
         w.f64s("automata.pivot", 1, pivot.into_owned());
         w.f64s("automata.dpivot", 1, a.dpivot.clone());
-        w.f64s("automata.sigma_zz", 1, a.sigma_zz.clone());
-        w.f64s("automata.return_factor", 1, a.return_factor.clone());
+        // Columns of every automaton, also where the solver keeps no such array.
+        let n = a.len();
+        w.f64s(
+            "automata.sigma_zz",
+            1,
+            (0..n).map(|i| a.sigma_zz_of(i)).collect(),
+        );
+        let rf = (0..n).map(|i| a.return_factor_of(i)).collect();
+        w.f64s("automata.return_factor", 1, rf);
         let mut state = Vec::new();
         for s in &a.state {
             encode(s, &mut state);
@@ -307,7 +314,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             state.len() / a.state.len()
         };
         w.f64s("automata.state", width, state);
-        w.put("automata.broken", 1, ColumnData::U32(a.broken.clone()));
+        let broken = (0..n).map(|i| a.broken_of(i)).collect();
+        w.put("automata.broken", 1, ColumnData::U32(broken));
         if !self.plastic_work.return_ratio.is_empty() {
             let ratio = &self.plastic_work.return_ratio;
             w.f64s("plastic.return_ratio", 1, ratio.clone());
@@ -525,7 +533,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             volume: one("automata.volume")?,
             material,
             stress: r.syms("automata.stress", n)?,
-            skew: r.vectors("automata.skew", n)?,
+            // Kept by no step (gathered on demand); read to check the column.
+            skew: r
+                .vectors::<D::AngVector>("automata.skew", n)
+                .map(|_| Vec::new())?,
             pivot: one("automata.pivot")?,
             dpivot: one("automata.dpivot")?,
             sigma_zz: one("automata.sigma_zz")?,
@@ -588,6 +599,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let step = r.u64s("step", 1, 1)?[0];
         let last_sweeps = r.u32s("last_sweeps", 1, 1)?[0];
         self.automata = new_automata;
+        let zz = self.config.mode.has_virtual_zz();
+        self.automata.fit_optional(zz, R::HAS_CORRECTION, S::ACTIVE);
         if Self::STRESS_ON_DEMAND {
             // Gathered on demand from the restored pairs (the same values).
             self.automata.drop_stresses();

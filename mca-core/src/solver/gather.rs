@@ -5,7 +5,7 @@
 
 use super::pair_class::PairConstants;
 use super::par::CHUNK;
-use super::state::{Incidence, Pairs};
+use super::state::{zz_of, Incidence, Pairs};
 use super::Solver;
 use crate::material::StressMode;
 use crate::math::{Dim, Real, SymTensor, VectorSpace};
@@ -106,48 +106,53 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let au = &mut self.automata;
         let mut out = (
             std::mem::take(&mut au.stress),
-            std::mem::take(&mut au.skew),
             std::mem::take(&mut au.pivot),
         );
-        self.gather_stress_into(&mut out.0, &mut out.1, &mut out.2);
+        self.gather_stress_into(&mut out.0, &mut out.1);
         let au = &mut self.automata;
-        (au.stress, au.skew, au.pivot) = out;
+        (au.stress, au.pivot) = out;
     }
 
-    /// Average stresses, skew axial vectors and pivots of the automata into the slices
-    /// (one entry per automaton), in parallel.
-    pub(super) fn gather_stress_into(
-        &self,
-        stress: &mut [D::Sym],
-        skew: &mut [D::AngVector],
-        pivot: &mut [Real],
-    ) {
+    /// The axial vectors of the skew parts of the average stresses of all automata, Pa,
+    /// gathered now (in parallel; a diagnostic no step stores).
+    pub(super) fn gather_skews(&self) -> Vec<D::AngVector> {
+        let mode = self.config.mode;
+        let (p, inc) = (&self.pairs, &self.incidence);
+        let uniform = p.uniform();
+        let au = &self.automata;
+        (0..au.len())
+            .into_par_iter()
+            .map(|a| {
+                let zz = zz_of(&au.sigma_zz, a);
+                gather_one::<D, true, false, false>(a, au.volume[a], zz, mode, p, inc, uniform).skew
+            })
+            .collect()
+    }
+
+    /// Average stresses and pivots of the automata into the slices (one entry per
+    /// automaton), in parallel.
+    pub(super) fn gather_stress_into(&self, stress: &mut [D::Sym], pivot: &mut [Real]) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
         let uniform = p.uniform();
         let (volume, sigma_zz) = (&self.automata.volume, &self.automata.sigma_zz);
-        (
-            stress.par_chunks_mut(CHUNK),
-            skew.par_chunks_mut(CHUNK),
-            pivot.par_chunks_mut(CHUNK),
-        )
+        (stress.par_chunks_mut(CHUNK), pivot.par_chunks_mut(CHUNK))
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (stress, skew, pivot))| {
+            .for_each(|(c, (stress, pivot))| {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
                     let g = gather_one::<D, true, false, false>(
                         a,
                         volume[a],
-                        sigma_zz[a],
+                        zz_of(sigma_zz, a),
                         mode,
                         p,
                         inc,
                         uniform,
                     );
                     stress[l] = g.stress;
-                    skew[l] = g.skew;
                     pivot[l] = g.pivot;
                 }
             });
@@ -164,19 +169,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             au.force.par_chunks_mut(CHUNK),
             au.torque.par_chunks_mut(CHUNK),
             au.stress.par_chunks_mut(CHUNK),
-            au.skew.par_chunks_mut(CHUNK),
             au.pivot.par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (force, torque, stress, skew, pivot))| {
+            .for_each(|(c, (force, torque, stress, pivot))| {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
                     let g = gather_one::<D, true, true, false>(
                         a,
                         volume[a],
-                        sigma_zz[a],
+                        zz_of(sigma_zz, a),
                         mode,
                         p,
                         inc,
@@ -185,7 +189,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     force[l] = g.force;
                     torque[l] = g.torque;
                     stress[l] = g.stress;
-                    skew[l] = g.skew;
                     pivot[l] = g.pivot;
                 }
             });
@@ -223,7 +226,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let g = gather_one::<D, false, true, false>(
                         a,
                         volume[a],
-                        sigma_zz[a],
+                        zz_of(sigma_zz, a),
                         mode,
                         p,
                         inc,

@@ -201,6 +201,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mass = packing.masses(&density);
         let inertia = packing.inertias(&mass);
         let mut automata = Automata::from_packing(packing, mass, inertia);
+        automata.fit_optional(config.mode.has_virtual_zz(), R::HAS_CORRECTION, S::ACTIVE);
         if Self::STRESS_ON_DEMAND {
             automata.drop_stresses();
         }
@@ -226,7 +227,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         pairs.fit_unlinked(S::ACTIVE);
         let incidence = Incidence::new(automata.len(), &pairs.ij);
         let n = automata.len();
-        let plastic_work = plastic::PlasticWork::new(R::HAS_CORRECTION, n, pairs.len());
+        let plastic_work = plastic::PlasticWork::new(
+            R::HAS_CORRECTION,
+            config.mode.has_virtual_zz(),
+            n,
+            pairs.len(),
+        );
         Ok(Solver {
             config,
             response,
@@ -419,6 +425,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             }
         }
         self.stress_current = !Self::STRESS_ON_DEMAND;
+        // Skews set from an outside solution belong to the state before this step.
+        if !self.automata.skew.is_empty() {
+            self.automata.skew = Vec::new();
+        }
         if !self.rigid.is_empty() {
             self.rigid_contacts();
         }

@@ -69,6 +69,7 @@
 
 use super::gather::gather_one;
 use super::par::CHUNK;
+use super::state::zz_of;
 use super::Solver;
 use crate::math::{Dim, Real, Sym3, SymTensor};
 use crate::response::ResponseFunction;
@@ -103,7 +104,7 @@ pub(super) struct StartValues {
 pub(super) struct PlasticWork<St> {
     /// Start-of-step state of each owned automaton.
     pub(super) state0: Vec<St>,
-    /// Trial `sigma_zz` of plane strain (PE-3), Pa.
+    /// Trial `sigma_zz` of plane strain (PE-3), Pa (empty in other stress modes).
     pub(super) szz_trial: Vec<Real>,
     /// Pivot `p_3` of each automaton's side law in the last re-split, Pa.
     pub(super) pivot3: Vec<Real>,
@@ -136,12 +137,13 @@ pub(super) struct PlasticWork<St> {
 }
 
 impl<St: Copy + Default> PlasticWork<St> {
-    /// Scratch for `n` automata and `m` pairs; empty when `plastic` is false.
-    pub(super) fn new(plastic: bool, n: usize, m: usize) -> Self {
+    /// Scratch for `n` automata and `m` pairs; empty when `plastic` is false. The trial
+    /// `sigma_zz` is kept with the `virtual_zz` face of plane strain only.
+    pub(super) fn new(plastic: bool, virtual_zz: bool, n: usize, m: usize) -> Self {
         let (n, m) = if plastic { (n, m) } else { (0, 0) };
         PlasticWork {
             state0: vec![St::default(); n],
-            szz_trial: vec![0.0; n],
+            szz_trial: vec![0.0; if virtual_zz { n } else { 0 }],
             pivot3: vec![0.0; n],
             next: vec![(1.0, 0.0); n],
             history: vec![[(1.0, 0.0, 0); 2]; n],
@@ -170,7 +172,9 @@ impl<St: Copy + Default> PlasticWork<St> {
         }
         self.starts.resize_with(m.div_ceil(CHUNK), Vec::new);
         self.state0.resize(n, St::default());
-        self.szz_trial.resize(n, 0.0);
+        if !self.szz_trial.is_empty() {
+            self.szz_trial.resize(n, 0.0);
+        }
         self.pivot3.resize(n, 0.0);
         self.next.resize(n, (1.0, 0.0));
         self.history.resize(n, [(1.0, 0.0, 0); 2]);
@@ -260,7 +264,7 @@ fn surface_factor(a: &Sym3, b: &Sym3, t: Real, m_rr: Real) -> Real {
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// The consistent return of a step, after the gather of the trial stresses. Returns
     /// the number of corrector passes made (0 when no automaton yielded: the trial
-    /// stresses are final). Afterwards `automata.stress`, `skew` and `pivot` hold the
+    /// stresses are final). Afterwards `automata.stress` and `pivot` hold the
     /// final stresses.
     pub(super) fn plastic_correction(&mut self) -> u32 {
         let (n, m) = (self.automata.len(), self.pairs.len());
@@ -302,21 +306,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let any = (
             au.return_factor[..owned].par_chunks_mut(CHUNK),
             au.state[..owned].par_chunks_mut(CHUNK),
-            au.sigma_zz[..owned].par_chunks_mut(CHUNK),
             w.state0[..owned].par_chunks_mut(CHUNK),
-            w.szz_trial[..owned].par_chunks_mut(CHUNK),
             w.pivot3[..owned].par_chunks_mut(CHUNK),
             w.m0[..owned].par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .map(|(c, (rf, state, szz, state0, szz_tr, pivot3, m0))| {
+            .map(|(c, (rf, state, state0, pivot3, m0))| {
                 let base = c * CHUNK;
                 let mut any = false;
                 for l in 0..rf.len() {
                     let a = base + l;
                     state0[l] = state[l];
-                    szz_tr[l] = szz[l];
                     let p3 = stress[a].mean();
                     pivot3[l] = p3;
                     let m_trial =
@@ -324,16 +325,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     m0[l] = m_trial;
                     let m = predicted_factor(m_trial, ratio.get(a).copied());
                     rf[l] = m;
-                    if m < 1.0 {
-                        any = true;
-                        if zz {
-                            szz[l] = p3 + m * (szz[l] - p3);
-                        }
-                    }
+                    any |= m < 1.0;
                 }
                 any
             })
             .reduce(|| false, |x, y| x || y);
+        if zz {
+            // The trial `sigma_zz`, and the returned one of the yielding automata.
+            w.szz_trial[..owned].copy_from_slice(&au.sigma_zz[..owned]);
+            let (rf, pivot3) = (&au.return_factor, &w.pivot3);
+            au.sigma_zz[..owned]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(a, szz)| {
+                    if rf[a] < 1.0 {
+                        *szz = pivot3[a] + rf[a] * (*szz - pivot3[a]);
+                    }
+                });
+        }
         // Ghost copies keep their factors; their side pivots are their trial means.
         for a in owned..au.len() {
             w.pivot3[a] = au.stress[a].mean();
@@ -351,7 +360,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 
     /// Steps 2-4 for every automaton with a pair re-split this step (one with
-    /// start-of-step values), in one pass: its stress, skew and pivot gathered from the
+    /// start-of-step values), in one pass: its stress and pivot gathered from the
     /// re-split pairs with its face frame, then, for an owned automaton, the consistent
     /// trial, the return from the start-of-step state (written to `automata.state`), the
     /// residual and the plain update `(M, p_3)` into the scratch. The other automata
@@ -376,7 +385,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mut parts = std::mem::take(&mut w.residual);
         (
             au.stress.par_chunks_mut(CHUNK),
-            au.skew.par_chunks_mut(CHUNK),
             au.pivot.par_chunks_mut(CHUNK),
             au.state.par_chunks_mut(CHUNK),
             w.affected.par_chunks_mut(CHUNK),
@@ -384,7 +392,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         )
             .into_par_iter()
             .enumerate()
-            .map(|(c, (stress, skew, pivot, state, affected, next))| {
+            .map(|(c, (stress, pivot, state, affected, next))| {
                 let base = c * CHUNK;
                 let (mut worst, mut ff, mut dd): (Real, Real, Real) = (0.0, 0.0, 0.0);
                 let (mut a12, mut a22, mut b2): (Real, Real, Real) = (0.0, 0.0, 0.0);
@@ -401,14 +409,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let g = gather_one::<D, true, false, true>(
                         a,
                         volume[a],
-                        sigma_zz[a],
+                        zz_of(sigma_zz, a),
                         mode,
                         p,
                         inc,
                         uniform,
                     );
                     stress[l] = g.stress;
-                    skew[l] = g.skew;
                     pivot[l] = g.pivot;
                     if a >= owned {
                         continue;
@@ -512,13 +519,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (next, affected, szz_trial) = (&w.next, &w.affected, &w.szz_trial);
         (
             au.return_factor[..owned].par_chunks_mut(CHUNK),
-            au.sigma_zz[..owned].par_chunks_mut(CHUNK),
             w.pivot3[..owned].par_chunks_mut(CHUNK),
             w.history[..owned].par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (rf, szz, pivot3, history))| {
+            .for_each(|(c, (rf, pivot3, history))| {
                 let base = c * CHUNK;
                 for l in 0..rf.len() {
                     let a = base + l;
@@ -541,11 +547,19 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     history[l] = [(m, f, clock), history[l][0]];
                     rf[l] = m_new;
                     pivot3[l] = p3;
-                    if zz {
-                        szz[l] = p3 + m_new * (szz_trial[a] - p3);
-                    }
                 }
             });
+        if zz {
+            let (rf, pivot3) = (&au.return_factor, &w.pivot3);
+            au.sigma_zz[..owned]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(a, szz)| {
+                    if affected[a] {
+                        *szz = pivot3[a] + rf[a] * (szz_trial[a] - pivot3[a]);
+                    }
+                });
+        }
     }
 }
 

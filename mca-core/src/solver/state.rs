@@ -37,20 +37,33 @@ pub struct Automata<D: Dim, St> {
     /// Read it through [`Solver::stresses`](super::Solver::stresses): elastic scenes
     /// without switching gather it on demand only.
     pub(crate) stress: Vec<D::Sym>,
-    /// Axial vector of the skew part of the average stress, Pa (diagnostic, 5.2).
+    /// Axial vector of the skew part of the average stress, Pa (diagnostic, 5.2): only
+    /// as set from an outside solution ([`Solver::set_stresses`](super::Solver::set_stresses))
+    /// until the next step; empty otherwise, where
+    /// [`Solver::skews`](super::Solver::skews) gathers it.
     pub(crate) skew: Vec<D::AngVector>,
     /// Pivot mean stress `p` at the end of the last step, Pa.
     pub(crate) pivot: Vec<Real>,
     /// Pivot increment of the last step, Pa.
     pub dpivot: Vec<Real>,
-    /// Out-of-plane normal stress of plane strain (PE-3), Pa.
+    /// Out-of-plane normal stress of plane strain (PE-3), Pa; empty in other stress
+    /// modes, where it is 0 ([`Automata::sigma_zz_of`]).
     pub sigma_zz: Vec<Real>,
-    /// Radial-return factor `M` of the last step (1 while elastic).
+    /// Radial-return factor `M` of the last step (1 while elastic); empty for elastic
+    /// models, where it is always 1.
     pub return_factor: Vec<Real>,
     /// Constitutive state.
     pub state: Vec<St>,
-    /// Number of broken (switched to unlinked) pairs of each automaton.
+    /// Number of broken (switched to unlinked) pairs of each automaton; empty in scenes
+    /// without switching, which break none.
     pub broken: Vec<u32>,
+}
+
+/// The out-of-plane stress of automaton `a` in `sigma_zz` (a copy of
+/// [`Automata::sigma_zz`]), Pa: 0 when the stress mode keeps none.
+#[inline(always)]
+pub(super) fn zz_of(sigma_zz: &[Real], a: usize) -> Real {
+    sigma_zz.get(a).copied().unwrap_or(0.0)
 }
 
 /// Pair states.
@@ -171,7 +184,7 @@ impl<D: Dim, St: Copy + Default> Automata<D, St> {
             volume: packing.volumes.clone(),
             material: packing.materials.clone(),
             stress: vec![D::Sym::default(); n],
-            skew: vec![D::AngVector::zero(); n],
+            skew: Vec::new(),
             pivot: vec![0.0; n],
             dpivot: vec![0.0; n],
             sigma_zz: vec![0.0; n],
@@ -181,11 +194,43 @@ impl<D: Dim, St: Copy + Default> Automata<D, St> {
         }
     }
 
-    /// Releases the stored average stresses, skews and pivots (solvers that gather them
-    /// on demand keep none).
+    /// Keeps only the arrays a solver uses: `sigma_zz` with the virtual `zz` face of
+    /// plane strain, the return factors with plasticity, the broken-pair counts with
+    /// switching; the others are released.
+    pub(super) fn fit_optional(&mut self, virtual_zz: bool, plastic: bool, switching: bool) {
+        if !virtual_zz {
+            self.sigma_zz = Vec::new();
+        }
+        if !plastic {
+            self.return_factor = Vec::new();
+        }
+        if !switching {
+            self.broken = Vec::new();
+        }
+    }
+
+    /// The out-of-plane stress of automaton `a`, Pa (0 outside plane strain).
+    #[inline]
+    pub fn sigma_zz_of(&self, a: usize) -> Real {
+        zz_of(&self.sigma_zz, a)
+    }
+
+    /// The radial-return factor of automaton `a` in the last step (1 for elastic models).
+    #[inline]
+    pub fn return_factor_of(&self, a: usize) -> Real {
+        self.return_factor.get(a).copied().unwrap_or(1.0)
+    }
+
+    /// The number of broken pairs of automaton `a` (0 in scenes without switching).
+    #[inline]
+    pub fn broken_of(&self, a: usize) -> u32 {
+        self.broken.get(a).copied().unwrap_or(0)
+    }
+
+    /// Releases the stored average stresses and pivots (solvers that gather them on
+    /// demand keep none).
     pub(super) fn drop_stresses(&mut self) {
         self.stress = Vec::new();
-        self.skew = Vec::new();
         self.pivot = Vec::new();
     }
 

@@ -10,7 +10,7 @@
 
 use super::gather::gather_one;
 use super::Solver;
-use crate::math::{Dim, Real, VectorSpace};
+use crate::math::{Dim, Real};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use std::borrow::Cow;
@@ -44,9 +44,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 
     /// The axial vectors of the skew parts of the average stresses (5.2) after the last
-    /// step, Pa.
+    /// step, Pa: gathered now (no step stores them), or as set by
+    /// [`Solver::set_stresses`].
     pub fn skews(&self) -> Cow<'_, [D::AngVector]> {
-        self.stress_state().1
+        let a = &self.automata;
+        if self.stress_current && a.skew.len() == a.len() {
+            Cow::Borrowed(&a.skew[..])
+        } else {
+            Cow::Owned(self.gather_skews())
+        }
     }
 
     /// The pivot mean stresses `p` after the last step, Pa.
@@ -60,32 +66,32 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         if self.stress_current {
             return (
                 Cow::Borrowed(&a.stress[..]),
-                Cow::Borrowed(&a.skew[..]),
+                self.skews(),
                 Cow::Borrowed(&a.pivot[..]),
             );
         }
         let n = a.len();
-        let (mut stress, mut skew, mut pivot) = (
-            vec![D::Sym::default(); n],
-            vec![D::AngVector::zero(); n],
-            vec![0.0; n],
-        );
-        self.gather_stress_into(&mut stress, &mut skew, &mut pivot);
-        (Cow::Owned(stress), Cow::Owned(skew), Cow::Owned(pivot))
+        let (mut stress, mut pivot) = (vec![D::Sym::default(); n], vec![0.0; n]);
+        self.gather_stress_into(&mut stress, &mut pivot);
+        (Cow::Owned(stress), self.skews(), Cow::Owned(pivot))
     }
 
     /// Stores the average stresses, skew axial vectors and pivots (Pa) of the owned
     /// automata (the first `owned` entries of each slice) from an outside solution (the
-    /// static solver's), whose forces the caller stores with them.
+    /// static solver's), whose forces the caller stores with them. They stand until the
+    /// next step.
     pub fn set_stresses(&mut self, stress: &[D::Sym], skew: &[D::AngVector], pivot: &[Real]) {
         if !self.stress_current {
             // The ghost copies (and any automaton not given) keep their gathered values.
             let a = &mut self.automata;
             let n = a.len();
             a.stress.resize(n, D::Sym::default());
-            a.skew.resize(n, D::AngVector::zero());
             a.pivot.resize(n, 0.0);
             self.gather_stress();
+        }
+        if self.automata.skew.len() != self.automata.len() {
+            // The ghost copies (and any automaton not given) keep their gathered values.
+            self.automata.skew = self.gather_skews();
         }
         let a = &mut self.automata;
         let n = a.owned.min(stress.len()).min(skew.len()).min(pivot.len());
@@ -95,12 +101,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.stress_current = true;
     }
 
-    fn gather_at(&self, a: usize) -> super::gather::Gathered<D> {
+    pub(super) fn gather_at(&self, a: usize) -> super::gather::Gathered<D> {
         let au = &self.automata;
         gather_one::<D, true, false, false>(
             a,
             au.volume[a],
-            au.sigma_zz[a],
+            au.sigma_zz_of(a),
             self.config.mode,
             &self.pairs,
             &self.incidence,

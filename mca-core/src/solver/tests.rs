@@ -298,7 +298,7 @@ fn uniform_pairs_gather_the_same_bits() {
     assert!(uniform.is_some());
     let (p, inc, mode) = (&s.pairs, &s.incidence, s.config.mode);
     for a in 0..s.automata.len() {
-        let (v, zz) = (s.automata.volume[a], s.automata.sigma_zz[a]);
+        let (v, zz) = (s.automata.volume[a], s.automata.sigma_zz_of(a));
         let with = gather::gather_one::<crate::math::D3, true, true, true>(
             a,
             v,
@@ -341,11 +341,11 @@ fn stresses_on_demand_equal_the_gathered_ones() {
         s.pivots().into_owned(),
     );
     let single: Vec<_> = (0..s.automata.len()).map(|a| s.stress_of(a)).collect();
+    let single_skew: Vec<_> = (0..s.automata.len()).map(|a| s.gather_at(a).skew).collect();
     // Such a solver stores no stresses: gather them into arrays as a stepping one does.
     let n = s.automata.len();
     assert!(s.automata.stress.is_empty());
     s.automata.stress = vec![Default::default(); n];
-    s.automata.skew = vec![VectorSpace::zero(); n];
     s.automata.pivot = vec![0.0; n];
     s.gather_stress();
     let a = &s.automata;
@@ -355,7 +355,8 @@ fn stresses_on_demand_equal_the_gathered_ones() {
     );
     assert_eq!(stress, a.stress);
     assert_eq!(single, a.stress);
-    assert_eq!(skew, a.skew);
+    assert_eq!(skew, single_skew);
+    assert!(a.skew.is_empty(), "a step stores no skews");
     assert_eq!(pivot, a.pivot);
     s.automata.force[3].x = Real::NAN;
     match s.check_finite() {
