@@ -98,6 +98,59 @@ pub(super) struct StartValues {
     pub(super) pair: u32,
 }
 
+/// The last two corrector passes of an automaton, for the Anderson mixing of its
+/// factor `M`: the last pass first, then the pass before. 40 bytes.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct AndersonHistory {
+    /// `M` of the two passes.
+    m: [Real; 2],
+    /// The plain-update differences `f = g - M` of the two passes.
+    f: [Real; 2],
+    /// The pass (of `pass_clock`) of the last entry in the low 63 bits; the top bit is
+    /// set when the entry before is from the pass just before it.
+    stamp: u64,
+}
+
+/// The top bit of [`AndersonHistory::stamp`].
+const CHAINED: u64 = 1 << 63;
+
+impl Default for AndersonHistory {
+    /// No passes: stamp 0, which a running clock (starting at 1) never takes as a
+    /// previous pass of the same step.
+    fn default() -> Self {
+        AndersonHistory {
+            m: [1.0; 2],
+            f: [0.0; 2],
+            stamp: 0,
+        }
+    }
+}
+
+impl AndersonHistory {
+    /// The pass of the last entry.
+    #[inline]
+    fn at(&self) -> u64 {
+        self.stamp & !CHAINED
+    }
+
+    /// Whether the entry before the last is from the pass just before it.
+    #[inline]
+    fn chained(&self) -> bool {
+        self.stamp & CHAINED != 0
+    }
+
+    /// Records pass `clock`'s `m` and `f`; the last entry becomes the one before.
+    #[inline]
+    fn push(&mut self, m: Real, f: Real, clock: u64) {
+        let chained = if self.at() + 1 == clock { CHAINED } else { 0 };
+        *self = AndersonHistory {
+            m: [m, self.m[0]],
+            f: [f, self.f[0]],
+            stamp: clock | chained,
+        };
+    }
+}
+
 /// Scratch of the consistent return, sized with the solver (empty for elastic models),
 /// so a step allocates nothing.
 #[derive(Clone, Debug)]
@@ -110,10 +163,8 @@ pub(super) struct PlasticWork<St> {
     pub(super) pivot3: Vec<Real>,
     /// Next `M` and `p_3` (Pa) of each owned automaton.
     pub(super) next: Vec<(Real, Real)>,
-    /// Anderson history of each owned automaton, the last pass first, then the pass
-    /// before: `M`, its plain-update difference `f = g - M` and the pass (of
-    /// `pass_clock`) they are from.
-    pub(super) history: Vec<[(Real, Real, u64); 2]>,
+    /// Anderson history of each owned automaton.
+    pub(super) history: Vec<AndersonHistory>,
     /// Running count of corrector passes (the Anderson history's clock).
     pub(super) pass_clock: u64,
     /// Whether the automaton has a pair re-split this step.
@@ -146,7 +197,7 @@ impl<St: Copy + Default> PlasticWork<St> {
             szz_trial: vec![0.0; if virtual_zz { n } else { 0 }],
             pivot3: vec![0.0; n],
             next: vec![(1.0, 0.0); n],
-            history: vec![[(1.0, 0.0, 0); 2]; n],
+            history: vec![AndersonHistory::default(); n],
             // Starts at 1: a zero stamp (a fresh or restored solver) never counts as
             // the previous pass, so the mixing only uses passes of the same step.
             pass_clock: 1,
@@ -177,7 +228,7 @@ impl<St: Copy + Default> PlasticWork<St> {
         }
         self.pivot3.resize(n, 0.0);
         self.next.resize(n, (1.0, 0.0));
-        self.history.resize(n, [(1.0, 0.0, 0); 2]);
+        self.history.resize(n, AndersonHistory::default());
         self.affected.resize(n, false);
         self.slot.resize(m, NO_START);
         self.m0.resize(n, 1.0);
@@ -449,12 +500,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let fb = t3.deviator() - fa;
                         surface_factor(&fa, &fb, target, m_rr)
                     };
-                    let [(_, f_prev, at), (_, f2, at2)] = history[a];
-                    if g < 1.0 && at + 1 == clock {
+                    let h = &history[a];
+                    let [f_prev, f2] = h.f;
+                    if g < 1.0 && h.at() + 1 == clock {
                         let df = (g - m) - f_prev;
                         ff += df * (g - m);
                         dd += df * df;
-                        if at2 + 2 == clock {
+                        if h.chained() {
                             let df2 = f_prev - f2;
                             a12 += df * df2;
                             a22 += df2 * df2;
@@ -534,17 +586,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let (g, p3) = next[a];
                     let m = rf[l];
                     let f = g - m;
-                    let [(m_prev, f_prev, at), (m2, f2, at2)] = history[l];
-                    let m_new = if g < 1.0 && at + 1 == clock {
+                    let h = history[l];
+                    let ([m_prev, m2], [f_prev, f2]) = (h.m, h.f);
+                    let m_new = if g < 1.0 && h.at() + 1 == clock {
                         let mut mixed = m + f - gamma[0] * ((m - m_prev) + (f - f_prev));
-                        if at2 + 1 == at {
+                        if h.chained() {
                             mixed -= gamma[1] * ((m_prev - m2) + (f_prev - f2));
                         }
                         mixed.clamp(0.5 * g, 1.0)
                     } else {
                         g
                     };
-                    history[l] = [(m, f, clock), history[l][0]];
+                    history[l].push(m, f, clock);
                     rf[l] = m_new;
                     pivot3[l] = p3;
                 }
@@ -565,7 +618,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
 #[cfg(test)]
 mod tests {
-    use super::predicted_factor;
+    use super::{predicted_factor, AndersonHistory};
     use crate::math::Real;
 
     #[test]
@@ -580,5 +633,29 @@ mod tests {
         // A factor one ulp below 1 keeps a factor below 1.
         let m0 = 1.0 - Real::EPSILON / 2.0;
         assert!(predicted_factor(m0, Some(0.25)) < 1.0);
+    }
+
+    #[test]
+    fn anderson_history_keeps_two_passes_and_whether_they_are_consecutive() {
+        let mut h = AndersonHistory::default();
+        assert_eq!((h.at(), h.chained()), (0, false));
+        // The first pass of a solver has clock 2 (the clock starts at 1 and counts up
+        // before each pass), so the default entry is not taken as the pass before it.
+        h.push(0.9, 0.01, 2);
+        assert_eq!(
+            (h.at(), h.chained(), h.m, h.f),
+            (2, false, [0.9, 1.0], [0.01, 0.0])
+        );
+        h.push(0.8, -0.02, 3);
+        assert_eq!(
+            (h.at(), h.chained(), h.m, h.f),
+            (3, true, [0.8, 0.9], [-0.02, 0.01])
+        );
+        h.push(0.7, 0.03, 5);
+        assert_eq!(
+            (h.at(), h.chained(), h.m, h.f),
+            (5, false, [0.7, 0.8], [0.03, -0.02])
+        );
+        assert_eq!(size_of::<AndersonHistory>(), 40);
     }
 }
