@@ -227,12 +227,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         pairs.fit_unlinked(S::ACTIVE);
         let incidence = Incidence::new(automata.len(), &pairs.ij);
         let n = automata.len();
-        let plastic_work = plastic::PlasticWork::new(
-            R::HAS_CORRECTION,
-            config.mode.has_virtual_zz(),
-            n,
-            pairs.len(),
-        );
+        let plastic_work =
+            plastic::PlasticWork::new(R::HAS_CORRECTION, config.mode.has_virtual_zz(), n);
         Ok(Solver {
             config,
             response,

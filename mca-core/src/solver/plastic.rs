@@ -78,26 +78,6 @@ use rayon::prelude::*;
 
 use super::config::PlasticIteration;
 
-/// The `slot` of a pair without start-of-step values in this step.
-pub(super) const NO_START: u32 = u32::MAX;
-
-/// The start-of-step values of a pair re-split in a step, recovered from its elastic
-/// update the first time (kept for the further passes of the step), and the factors of
-/// its last re-split, which the next one rescales.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct StartValues {
-    /// Normal specific force (Pa) and lever arm of `i` (m).
-    pub(super) start: [Real; 2],
-    /// The factor `C / soft` of the last re-split: the pair's shear is the elastic
-    /// update's times this (1 for the elastic update).
-    pub(super) shear_factor: Real,
-    /// The factor `(M_i + M_j) / 2` of the last re-split on the couple increment (1 for
-    /// the elastic update).
-    pub(super) couple_factor: Real,
-    /// The pair.
-    pub(super) pair: u32,
-}
-
 /// The last two corrector passes of an automaton, for the Anderson mixing of its
 /// factor `M`: the last pass first, then the pass before. 40 bytes.
 #[derive(Clone, Copy, Debug)]
@@ -169,13 +149,15 @@ pub(super) struct PlasticWork<St> {
     pub(super) pass_clock: u64,
     /// Whether the automaton has a pair re-split this step.
     pub(super) affected: Vec<bool>,
-    /// Per pair: the index of its start-of-step values in its chunk's list of `starts`
-    /// when it has been re-split in this step, [`NO_START`] otherwise.
-    pub(super) slot: Vec<u32>,
-    /// Per chunk of pairs ([`CHUNK`]): the start-of-step values of its pairs re-split in
-    /// this step, in the order they were first re-split. Only pairs touching a yielding
-    /// automaton have one.
-    pub(super) starts: Vec<Vec<StartValues>>,
+    /// Per automaton (owned and ghost copies): the factor `M` and side pivot `p_3` (Pa)
+    /// its pairs' current values were split with, `(1, 0)` for the elastic update. A
+    /// re-split inverts them to the start-of-step values.
+    pub(super) split: Vec<(Real, Real)>,
+    /// Per automaton: whether it had `M < 1` in a re-split of this step (so its pairs
+    /// have been re-split).
+    pub(super) yielded: Vec<bool>,
+    /// Whether `split` and `yielded` hold a re-split of the last step.
+    split_dirty: bool,
     /// Per chunk: the largest residual and the five sums of the Anderson coefficients
     /// (`df_1.f`, `df_1.df_1`, `df_1.df_2`, `df_2.df_2`, `df_2.f`).
     pub(super) residual: Vec<[Real; 6]>,
@@ -188,10 +170,10 @@ pub(super) struct PlasticWork<St> {
 }
 
 impl<St: Copy + Default> PlasticWork<St> {
-    /// Scratch for `n` automata and `m` pairs; empty when `plastic` is false. The trial
-    /// `sigma_zz` is kept with the `virtual_zz` face of plane strain only.
-    pub(super) fn new(plastic: bool, virtual_zz: bool, n: usize, m: usize) -> Self {
-        let (n, m) = if plastic { (n, m) } else { (0, 0) };
+    /// Scratch for `n` automata; empty when `plastic` is false. The trial `sigma_zz` is
+    /// kept with the `virtual_zz` face of plane strain only.
+    pub(super) fn new(plastic: bool, virtual_zz: bool, n: usize) -> Self {
+        let n = if plastic { n } else { 0 };
         PlasticWork {
             state0: vec![St::default(); n],
             szz_trial: vec![0.0; if virtual_zz { n } else { 0 }],
@@ -202,26 +184,24 @@ impl<St: Copy + Default> PlasticWork<St> {
             // the previous pass, so the mixing only uses passes of the same step.
             pass_clock: 1,
             affected: vec![false; n],
-            slot: vec![NO_START; m],
-            starts: Vec::new(),
+            split: vec![(1.0, 0.0); n],
+            yielded: vec![false; n],
+            split_dirty: false,
             residual: Vec::with_capacity(n.div_ceil(CHUNK)),
             m0: vec![1.0; n],
             return_ratio: vec![1.0; n],
         }
     }
 
-    /// Sizes the scratch for `n` automata and `m` pairs (allocates only when they grew)
-    /// and forgets the start-of-step values of the last step.
-    fn fit(&mut self, n: usize, m: usize) {
-        for list in &mut self.starts {
-            for s in list.iter() {
-                if let Some(slot) = self.slot.get_mut(s.pair as usize) {
-                    *slot = NO_START;
-                }
-            }
-            list.clear();
+    /// Sizes the scratch for `n` automata (allocates only when they grew) and forgets
+    /// the re-splits of the last step.
+    fn fit(&mut self, n: usize) {
+        if std::mem::take(&mut self.split_dirty) {
+            self.split.fill((1.0, 0.0));
+            self.yielded.fill(false);
         }
-        self.starts.resize_with(m.div_ceil(CHUNK), Vec::new);
+        self.split.resize(n, (1.0, 0.0));
+        self.yielded.resize(n, false);
         self.state0.resize(n, St::default());
         if !self.szz_trial.is_empty() {
             self.szz_trial.resize(n, 0.0);
@@ -230,7 +210,6 @@ impl<St: Copy + Default> PlasticWork<St> {
         self.next.resize(n, (1.0, 0.0));
         self.history.resize(n, AndersonHistory::default());
         self.affected.resize(n, false);
-        self.slot.resize(m, NO_START);
         self.m0.resize(n, 1.0);
         self.return_ratio.resize(n, 1.0);
         // The per-chunk results of the return pass (filled by `collect_into_vec`).
@@ -238,6 +217,26 @@ impl<St: Copy + Default> PlasticWork<St> {
         if self.residual.capacity() < chunks {
             self.residual.reserve(chunks - self.residual.len());
         }
+    }
+
+    /// Records the split just made with the factors `rf`: each automaton's `(M, p_3)`,
+    /// and whether it has yielded in a re-split of this step.
+    pub(super) fn record_split(&mut self, rf: &[Real]) {
+        let pivot3 = &self.pivot3;
+        (
+            self.split.par_chunks_mut(CHUNK),
+            self.yielded.par_chunks_mut(CHUNK),
+        )
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(c, (split, yielded))| {
+                for l in 0..split.len() {
+                    let a = c * CHUNK + l;
+                    split[l] = (rf[a], pivot3[a]);
+                    yielded[l] |= rf[a] < 1.0;
+                }
+            });
+        self.split_dirty = true;
     }
 
     /// Heap bytes, bytes.
@@ -251,9 +250,8 @@ impl<St: Copy + Default> PlasticWork<St> {
             + cap(&self.next)
             + cap(&self.history)
             + cap(&self.affected)
-            + cap(&self.slot)
-            + cap(&self.starts)
-            + self.starts.iter().map(cap).sum::<usize>()
+            + cap(&self.split)
+            + cap(&self.yielded)
             + cap(&self.residual)
             + cap(&self.m0)
             + cap(&self.return_ratio)
@@ -318,8 +316,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// stresses are final). Afterwards `automata.stress` and `pivot` hold the
     /// final stresses.
     pub(super) fn plastic_correction(&mut self) -> u32 {
-        let (n, m) = (self.automata.len(), self.pairs.len());
-        self.plastic_work.fit(n, m);
+        let n = self.automata.len();
+        self.plastic_work.fit(n);
         if !self.trial_return() {
             return 0;
         }
@@ -410,8 +408,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.plastic_work.affected = affected;
     }
 
-    /// Steps 2-4 for every automaton with a pair re-split this step (one with
-    /// start-of-step values), in one pass: its stress and pivot gathered from the
+    /// Steps 2-4 for every automaton with a pair re-split this step (one that transmits
+    /// force and has a side that yielded in a re-split), in one pass: its stress and pivot gathered from the
     /// re-split pairs with its face frame, then, for an owned automaton, the consistent
     /// trial, the return from the start-of-step state (written to `automata.state`), the
     /// residual and the plain update `(M, p_3)` into the scratch. The other automata
@@ -429,8 +427,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let response = &self.response;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         let (material, rf) = (&au.material, &au.return_factor);
-        let (slot, state0, szz_trial, pivot3, history) =
-            (&w.slot, &w.state0, &w.szz_trial, &w.pivot3, &w.history);
+        let (yielded, state0, szz_trial, pivot3, history) =
+            (&w.yielded, &w.state0, &w.szz_trial, &w.pivot3, &w.history);
         w.pass_clock += 1;
         let clock = w.pass_clock;
         let mut parts = std::mem::take(&mut w.residual);
@@ -449,10 +447,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let (mut a12, mut a22, mut b2): (Real, Real, Real) = (0.0, 0.0, 0.0);
                 for l in 0..stress.len() {
                     let a = base + l;
-                    let hit = inc
-                        .of(a)
-                        .iter()
-                        .any(|&e| slot[(e >> 1) as usize] != NO_START);
+                    // A pair has been re-split in this step when it transmits force and
+                    // a side has yielded in a re-split.
+                    let hit = inc.of(a).iter().any(|&e| {
+                        let k = (e >> 1) as usize;
+                        let [i, j] = p.ij[k];
+                        p.active[k] && (yielded[i as usize] || yielded[j as usize])
+                    });
                     affected[l] = hit;
                     if !hit {
                         continue;

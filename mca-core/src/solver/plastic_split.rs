@@ -2,30 +2,29 @@
 //! yielding automaton is re-split from its start-of-step values with the secant side
 //! stiffnesses `2 G M` and the side laws `a_k + b_k x_k`,
 //! `a_k = p_3k + M_k (sigma_p^n + c_k Delta p_k - p_3k)`, `b_k = 2 G_k M_k`, so both
-//! sides carry one shared force (Newton's third law). The start-of-step normal force and
-//! lever arm are recovered from the elastic update the first time a pair is re-split in
-//! a step and kept for the further passes of the consistent return
-//! ([`super::plastic`]), with the factors of the last re-split on the shear and the
-//! couple increment, which the next pass rescales, in a list of the pairs re-split in
-//! the step (so a specimen pays for the pairs near yielding automata only, 40 bytes
-//! each). Runs in parallel over pairs; each fixed chunk of pairs keeps the
-//! list of its own pairs, and the work is summed per chunk, then over chunks in order,
-//! so nothing depends on the thread count.
+//! sides carry one shared force (Newton's third law).
+//!
+//! Nothing is kept per pair: the start-of-step normal force and lever arm are recovered
+//! from the pair's current values by inverting the split they were made with (the
+//! elastic update, in the first re-split of a step, or the last re-split, whose `M` and
+//! `p_3` each automaton keeps), and the shear and couple increment are rescaled from
+//! that split's factors. The inversion is exact up to roundoff (the force is affine in
+//! the start-of-step force). Runs in parallel over pairs; the work is summed per fixed
+//! chunk of pairs, then over chunks in order, so nothing depends on the thread count.
 
 use super::par::{ordered_sum, CHUNK};
-use super::plastic::{StartValues, NO_START};
 use super::update::{couple_increment, normal_increment};
 use super::Solver;
-use crate::math::{Dim, VectorSpace};
+use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
-    /// Re-splits every force-transmitting pair with a side of `M < 1`, or re-split
-    /// before in this step (it has start-of-step values, so an automaton that stops
-    /// yielding gets its elastic split back), with the current factors `M` and side
-    /// pivots `p_3`; adds the change of the pair work.
+    /// Re-splits every force-transmitting pair with a side of `M < 1` now or in its
+    /// current split (so an automaton that stops yielding gets its elastic split back),
+    /// with the current factors `M` and side pivots `p_3`; adds the change of the pair
+    /// work. Then records the split of every automaton.
     pub(super) fn resplit_pairs(&mut self) {
         let dt = self.config.dt;
         let au = &self.automata;
@@ -34,7 +33,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let w = &mut self.plastic_work;
         let p = &mut self.pairs;
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
-        let pivot3 = &w.pivot3;
+        let (pivot3, split) = (&w.pivot3, &w.split);
         let (dr_all, tau_dl, normal) = (&p.dr, &p.tau_dl, &p.normal);
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
@@ -42,12 +41,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             p.lever.par_chunks_mut(CHUNK),
             p.tau.par_chunks_mut(CHUNK),
             p.couple.par_chunks_mut(CHUNK),
-            w.slot.par_chunks_mut(CHUNK),
-            w.starts.par_iter_mut(),
         )
             .into_par_iter()
             .enumerate()
-            .map(|(chunk, (sigma, lever, tau, couple, slot, starts))| {
+            .map(|(chunk, (sigma, lever, tau, couple))| {
                 let base = chunk * CHUNK;
                 let mut work = 0.0;
                 for l in 0..sigma.len() {
@@ -58,7 +55,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let [i, j] = ij[k];
                     let (i, j) = (i as usize, j as usize);
                     let (mi, mj) = (rf[i], rf[j]);
-                    if mi >= 1.0 && mj >= 1.0 && slot[l] == NO_START {
+                    let ((mi0, pi0), (mj0, pj0)) = (split[i], split[j]);
+                    if mi >= 1.0 && mj >= 1.0 && mi0 >= 1.0 && mj0 >= 1.0 {
                         continue;
                     }
                     let ci = &consts[au.material[i] as usize];
@@ -72,51 +70,52 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     // the second half kick.
                     let dphi = (au.angvel[j] - au.angvel[i]) * dt;
                     let dm_el = couple_increment::<D>(&normal[k], &dphi, pc.couple_stiffness);
-                    let sv = if slot[l] == NO_START {
-                        // First re-split of the step: the values are still the elastic
-                        // update's; undo it to recover the start-of-step values.
+                    let (s_old, lever_old, shear0, couple0) = if mi0 >= 1.0 && mj0 >= 1.0 {
+                        // Elastically split values (the elastic update's in the first
+                        // re-split of a step): undo the elastic increment.
                         let (c, w) = (pc.compliance, pc.weight);
                         let ds_el = normal_increment(dr, c, w, dpi, dpj);
-                        let sv = StartValues {
-                            start: [sigma[l] - ds_el, lever[l] - qi * (ds_el - dpi) / ci.two_g],
-                            shear_factor: 1.0,
-                            couple_factor: 1.0,
-                            pair: k as u32,
-                        };
-                        if starts.len() == starts.capacity() {
-                            // Geometric growth (few reallocations while the plastic zone
-                            // grows), never beyond one entry per pair of the chunk.
-                            let want = (2 * starts.len()).max(16).min(sigma.len());
-                            starts.reserve_exact(want - starts.len());
-                        }
-                        slot[l] = starts.len() as u32;
-                        starts.push(sv);
-                        sv
+                        let s_old = sigma[l] - ds_el;
+                        (s_old, lever[l] - qi * (ds_el - dpi) / ci.two_g, 1.0, 1.0)
                     } else {
-                        starts[slot[l] as usize]
+                        let split0 = SideLaws {
+                            q: [qi, qj],
+                            two_g: [ci.two_g, cj.two_g],
+                            m: [mi0, mj0],
+                            p3: [pi0, pj0],
+                            dp: [dpi, dpj],
+                        };
+                        let s_old = split0.start_force(sigma[l], dr);
+                        let lever_old = lever[l] - split0.lever_shift(s_old, sigma[l]);
+                        (
+                            s_old,
+                            lever_old,
+                            pc.compliance / split0.soft(),
+                            0.5 * (mi0 + mj0),
+                        )
                     };
-                    let [s_old, lever_old] = sv.start;
-                    let (pi3, pj3) = (pivot3[i], pivot3[j]);
-                    let ai = pi3 + mi * (s_old + dpi - pi3);
-                    let aj = pj3 + mj * (s_old + dpj - pj3);
-                    let (bi, bj) = (ci.two_g * mi, cj.two_g * mj);
-                    let soft = qi / bi + qj / bj;
-                    let s_new = (dr + ai * qi / bi + aj * qj / bj) / soft;
+                    let laws = SideLaws {
+                        q: [qi, qj],
+                        two_g: [ci.two_g, cj.two_g],
+                        m: [mi, mj],
+                        p3: [pivot3[i], pivot3[j]],
+                        dp: [dpi, dpj],
+                    };
+                    let soft = laws.soft();
+                    let s_new = laws.force(s_old, dr);
                     // The shear is the elastic update's, rescaled from the compliance
                     // `C` to the secant `soft`: `(dl + tau_0 C) / soft`; its work changes
                     // with the factor, along the sliding increment. The couple
                     // increment is the elastic one times the mean factor `M`. Both
-                    // rescale the last re-split's values (`M > 0`, so `soft` is finite).
+                    // rescale the current split's values (`M > 0`, so `soft` is finite).
                     let shear_factor = pc.compliance / soft;
                     let couple_factor = 0.5 * (mi + mj);
-                    let t_new = tau[l] * (shear_factor / sv.shear_factor);
-                    let m_new = couple[l] + dm_el * (couple_factor - sv.couple_factor);
-                    let kept = &mut starts[slot[l] as usize];
-                    (kept.shear_factor, kept.couple_factor) = (shear_factor, couple_factor);
-                    lever[l] = lever_old + qi * (s_new - ai) / bi;
+                    let t_new = tau[l] * (shear_factor / shear0);
+                    let m_new = couple[l] + dm_el * (couple_factor - couple0);
+                    lever[l] = lever_old + laws.lever_shift(s_old, s_new);
                     work += pc.area
                         * (0.5 * (s_new - sigma[l]) * dr
-                            + (shear_factor - sv.shear_factor) * tau_dl[k] * 0.5)
+                            + (shear_factor - shear0) * tau_dl[k] * 0.5)
                         + (m_new - couple[l]).dot(&dphi) * 0.5;
                     sigma[l] = s_new;
                     tau[l] = t_new;
@@ -127,5 +126,116 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .collect_into_vec(&mut parts);
         self.energy.pair_work += ordered_sum(&parts);
         self.chunk_sums = parts;
+        w.record_split(rf);
+    }
+}
+
+/// The two side laws of a pair in a split (6.3): side `k` carries
+/// `a_k + b_k x_k` with `a_k = p_3k + M_k (sigma^n + dp_k - p_3k)`, `b_k = 2 G_k M_k`,
+/// over its share `x_k` of the face deformation (m).
+struct SideLaws {
+    /// Distances from each centre to the contact point, m.
+    q: [Real; 2],
+    /// `2 G` of each side, Pa.
+    two_g: [Real; 2],
+    /// Factors `M` of the sides.
+    m: [Real; 2],
+    /// Side pivots `p_3`, Pa.
+    p3: [Real; 2],
+    /// Pivot increments of the sides, already scaled by their coefficients, Pa.
+    dp: [Real; 2],
+}
+
+impl SideLaws {
+    /// `a_k` of each side for the start-of-step normal force `s0` (Pa), Pa.
+    #[inline(always)]
+    fn offsets(&self, s0: Real) -> [Real; 2] {
+        [0, 1].map(|k| self.p3[k] + self.m[k] * (s0 + self.dp[k] - self.p3[k]))
+    }
+
+    /// The series secant compliance `q_i / b_i + q_j / b_j`, m/Pa.
+    #[inline(always)]
+    fn soft(&self) -> Real {
+        self.q[0] / (self.two_g[0] * self.m[0]) + self.q[1] / (self.two_g[1] * self.m[1])
+    }
+
+    /// The shared normal force (Pa) of the split for the start-of-step force `s0` (Pa)
+    /// and the distance increment `dr` (m).
+    #[inline(always)]
+    fn force(&self, s0: Real, dr: Real) -> Real {
+        let [ai, aj] = self.offsets(s0);
+        let (bi, bj) = (self.two_g[0] * self.m[0], self.two_g[1] * self.m[1]);
+        (dr + ai * self.q[0] / bi + aj * self.q[1] / bj) / self.soft()
+    }
+
+    /// The start-of-step force (Pa) of which [`SideLaws::force`] is `s` (Pa) for the
+    /// distance increment `dr` (m): the force is affine in `s0`, with slope
+    /// `(q_i / 2G_i + q_j / 2G_j) / soft`.
+    #[inline(always)]
+    fn start_force(&self, s: Real, dr: Real) -> Real {
+        let [qi, qj] = self.q;
+        let (ei, ej) = (qi / self.two_g[0], qj / self.two_g[1]);
+        let (bi, bj) = (self.two_g[0] * self.m[0], self.two_g[1] * self.m[1]);
+        let free = dr
+            + qi * self.p3[0] * (1.0 - self.m[0]) / bi
+            + qj * self.p3[1] * (1.0 - self.m[1]) / bj
+            + ei * self.dp[0]
+            + ej * self.dp[1];
+        (s * self.soft() - free) / (ei + ej)
+    }
+
+    /// The change of the lever arm of `i` (m) when the force goes from the start-of-step
+    /// `s0` to `s` (Pa): side `i`'s share `q_i (s - a_i) / b_i` of the face deformation.
+    #[inline(always)]
+    fn lever_shift(&self, s0: Real, s: Real) -> Real {
+        let [ai, _] = self.offsets(s0);
+        self.q[0] * (s - ai) / (self.two_g[0] * self.m[0])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SideLaws;
+    use crate::math::Real;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The start-of-step force recovered from a split's force is the one the force
+        /// was made from, to roundoff, for any factors, pivots and increments; and at
+        /// `M = 1` on both sides the split is the elastic series law.
+        #[test]
+        fn a_split_inverts_to_its_start_of_step_force(
+            q in prop::array::uniform2(1e-4..1e-2 as Real),
+            two_g in prop::array::uniform2(1e10..2e11 as Real),
+            m in prop::array::uniform2(0.05..1.0 as Real),
+            p3 in prop::array::uniform2(-5e8..5e8 as Real),
+            dp in prop::array::uniform2(-1e6..1e6 as Real),
+            s0 in -5e8..5e8 as Real,
+            dr in -1e-7..1e-7 as Real,
+        ) {
+            let laws = SideLaws { q, two_g, m, p3, dp };
+            let s = laws.force(s0, dr);
+            let back = laws.start_force(s, dr);
+            let scale = s0.abs() + s.abs() + p3[0].abs() + p3[1].abs();
+            prop_assert!(
+                (back - s0).abs() <= 1e-12 * scale,
+                "s0 {s0:e} -> s {s:e} -> {back:e}"
+            );
+            let elastic = SideLaws { m: [1.0; 2], ..laws };
+            let c = q[0] / two_g[0] + q[1] / two_g[1];
+            let w = (q[0] / two_g[0]) / c;
+            let s_el = s0 + dr / c + w * dp[0] + (1.0 - w) * dp[1];
+            prop_assert!((elastic.force(s0, dr) - s_el).abs() <= 1e-12 * (scale + s_el.abs()));
+            // The two sides' shares of the face deformation add up to `dr`.
+            let flipped = SideLaws {
+                q: [q[1], q[0]],
+                two_g: [two_g[1], two_g[0]],
+                m: [m[1], m[0]],
+                p3: [p3[1], p3[0]],
+                dp: [dp[1], dp[0]],
+            };
+            let shares = laws.lever_shift(s0, s) + flipped.lever_shift(s0, s);
+            prop_assert!((shares - dr).abs() <= 1e-9 * dr.abs().max(1e-15), "{shares:e} vs {dr:e}");
+        }
     }
 }

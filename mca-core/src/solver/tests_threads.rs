@@ -143,8 +143,7 @@ fn stepped_lanes<S: SwitchingCriterion<D3>>(
     s
 }
 
-/// The plastic corrector on a block with fewer pairs than one growth step of its
-/// per-chunk lists of start-of-step values (12 pairs).
+/// The plastic corrector on a block of 12 pairs, fewer than one chunk.
 #[test]
 fn tiny_plastic_block_yields() {
     let s = stepped(2, 1, true, Never);
