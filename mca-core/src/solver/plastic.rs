@@ -139,9 +139,13 @@ pub(super) struct PlasticWork<St> {
     pub(super) state0: Vec<St>,
     /// Trial `sigma_zz` of plane strain (PE-3), Pa (empty in other stress modes).
     pub(super) szz_trial: Vec<Real>,
-    /// Pivot `p_3` of each automaton's side law in the last re-split, Pa.
+    /// Pivot `p_3` of each automaton's side law in the split its pairs' current values
+    /// were made with (owned and ghost copies; with `automata.return_factor`, its `M`,
+    /// which is 1 for the elastic update), Pa.
     pub(super) pivot3: Vec<Real>,
-    /// Next `M` and `p_3` (Pa) of each owned automaton.
+    /// Each automaton's `M` and `p_3` (Pa) for the next re-split: the pass-0 ones, then
+    /// the plain update of the last pass (`gather_and_return`), then the mixed one
+    /// (`commit_return`).
     pub(super) next: Vec<(Real, Real)>,
     /// Anderson history of each owned automaton.
     pub(super) history: Vec<AndersonHistory>,
@@ -149,14 +153,10 @@ pub(super) struct PlasticWork<St> {
     pub(super) pass_clock: u64,
     /// Whether the automaton has a pair re-split this step.
     pub(super) affected: Vec<bool>,
-    /// Per automaton (owned and ghost copies): the factor `M` and side pivot `p_3` (Pa)
-    /// its pairs' current values were split with, `(1, 0)` for the elastic update. A
-    /// re-split inverts them to the start-of-step values.
-    pub(super) split: Vec<(Real, Real)>,
     /// Per automaton: whether it had `M < 1` in a re-split of this step (so its pairs
     /// have been re-split).
     pub(super) yielded: Vec<bool>,
-    /// Whether `split` and `yielded` hold a re-split of the last step.
+    /// Whether `yielded` holds a re-split of the last step.
     split_dirty: bool,
     /// Per chunk: the largest residual and the five sums of the Anderson coefficients
     /// (`df_1.f`, `df_1.df_1`, `df_1.df_2`, `df_2.df_2`, `df_2.f`).
@@ -184,7 +184,6 @@ impl<St: Copy + Default> PlasticWork<St> {
             // the previous pass, so the mixing only uses passes of the same step.
             pass_clock: 1,
             affected: vec![false; n],
-            split: vec![(1.0, 0.0); n],
             yielded: vec![false; n],
             split_dirty: false,
             residual: Vec::with_capacity(n.div_ceil(CHUNK)),
@@ -197,10 +196,8 @@ impl<St: Copy + Default> PlasticWork<St> {
     /// the re-splits of the last step.
     fn fit(&mut self, n: usize) {
         if std::mem::take(&mut self.split_dirty) {
-            self.split.fill((1.0, 0.0));
             self.yielded.fill(false);
         }
-        self.split.resize(n, (1.0, 0.0));
         self.yielded.resize(n, false);
         self.state0.resize(n, St::default());
         if !self.szz_trial.is_empty() {
@@ -219,21 +216,22 @@ impl<St: Copy + Default> PlasticWork<St> {
         }
     }
 
-    /// Records the split just made with the factors `rf`: each automaton's `(M, p_3)`,
-    /// and whether it has yielded in a re-split of this step.
-    pub(super) fn record_split(&mut self, rf: &[Real]) {
-        let pivot3 = &self.pivot3;
+    /// Records the split just made with `next`: each automaton's `M` (into `rf`) and
+    /// `p_3`, and whether it has yielded in a re-split of this step.
+    pub(super) fn record_split(&mut self, rf: &mut [Real]) {
+        let next = &self.next;
         (
-            self.split.par_chunks_mut(CHUNK),
+            rf.par_chunks_mut(CHUNK),
+            self.pivot3.par_chunks_mut(CHUNK),
             self.yielded.par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (split, yielded))| {
-                for l in 0..split.len() {
-                    let a = c * CHUNK + l;
-                    split[l] = (rf[a], pivot3[a]);
-                    yielded[l] |= rf[a] < 1.0;
+            .for_each(|(c, (rf, pivot3, yielded))| {
+                for l in 0..rf.len() {
+                    let (m, p3) = next[c * CHUNK + l];
+                    (rf[l], pivot3[l]) = (m, p3);
+                    yielded[l] |= m < 1.0;
                 }
             });
         self.split_dirty = true;
@@ -250,7 +248,6 @@ impl<St: Copy + Default> PlasticWork<St> {
             + cap(&self.next)
             + cap(&self.history)
             + cap(&self.affected)
-            + cap(&self.split)
             + cap(&self.yielded)
             + cap(&self.residual)
             + cap(&self.m0)
@@ -337,9 +334,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
     }
 
-    /// Pass 0: `M` and state of every owned automaton from its trial stress; keeps the
-    /// start-of-step state, the trial `sigma_zz` and the side pivots `p_3 = mean`.
-    /// Returns whether any automaton yielded.
+    /// Pass 0: `M` and state of every owned automaton from its trial stress, with the
+    /// side pivot `p_3 = mean`, for the first re-split (`next`); keeps the start-of-step
+    /// state and the trial `sigma_zz`, and marks the pairs' values as the elastic
+    /// update's (`M = 1`). Returns whether any automaton yielded.
     fn trial_return(&mut self) -> bool {
         let dt = self.config.dt;
         let zz = self.config.mode.has_virtual_zz();
@@ -356,24 +354,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             au.return_factor[..owned].par_chunks_mut(CHUNK),
             au.state[..owned].par_chunks_mut(CHUNK),
             w.state0[..owned].par_chunks_mut(CHUNK),
-            w.pivot3[..owned].par_chunks_mut(CHUNK),
+            w.next[..owned].par_chunks_mut(CHUNK),
             w.m0[..owned].par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .map(|(c, (rf, state, state0, pivot3, m0))| {
+            .map(|(c, (rf, state, state0, next, m0))| {
                 let base = c * CHUNK;
                 let mut any = false;
                 for l in 0..rf.len() {
                     let a = base + l;
                     state0[l] = state[l];
                     let p3 = stress[a].mean();
-                    pivot3[l] = p3;
                     let m_trial =
                         response.return_factor(material[a], &stress[a], &mut state[l], dt);
                     m0[l] = m_trial;
                     let m = predicted_factor(m_trial, ratio.get(a).copied());
-                    rf[l] = m;
+                    rf[l] = 1.0;
+                    next[l] = (m, p3);
                     any |= m < 1.0;
                 }
                 any
@@ -382,19 +380,24 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         if zz {
             // The trial `sigma_zz`, and the returned one of the yielding automata.
             w.szz_trial[..owned].copy_from_slice(&au.sigma_zz[..owned]);
-            let (rf, pivot3) = (&au.return_factor, &w.pivot3);
+            let next = &w.next;
             au.sigma_zz[..owned]
                 .par_iter_mut()
                 .enumerate()
                 .for_each(|(a, szz)| {
-                    if rf[a] < 1.0 {
-                        *szz = pivot3[a] + rf[a] * (*szz - pivot3[a]);
+                    let (m, p3) = next[a];
+                    if m < 1.0 {
+                        *szz = p3 + m * (*szz - p3);
                     }
                 });
         }
         // Ghost copies keep their factors; their side pivots are their trial means.
+        // Without a yielding automaton no pair is re-split and they keep them as they are.
         for a in owned..au.len() {
-            w.pivot3[a] = au.stress[a].mean();
+            w.next[a] = (au.return_factor[a], au.stress[a].mean());
+            if any {
+                au.return_factor[a] = 1.0;
+            }
         }
         any
     }
@@ -569,23 +572,23 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let w = &mut self.plastic_work;
         let owned = au.owned;
         let clock = w.pass_clock;
-        let (next, affected, szz_trial) = (&w.next, &w.affected, &w.szz_trial);
+        let (affected, szz_trial) = (&w.affected, &w.szz_trial);
+        let rf = &au.return_factor;
         (
-            au.return_factor[..owned].par_chunks_mut(CHUNK),
-            w.pivot3[..owned].par_chunks_mut(CHUNK),
+            w.next[..owned].par_chunks_mut(CHUNK),
             w.history[..owned].par_chunks_mut(CHUNK),
         )
             .into_par_iter()
             .enumerate()
-            .for_each(|(c, (rf, pivot3, history))| {
+            .for_each(|(c, (next, history))| {
                 let base = c * CHUNK;
-                for l in 0..rf.len() {
+                for l in 0..next.len() {
                     let a = base + l;
                     if !affected[a] {
                         continue;
                     }
-                    let (g, p3) = next[a];
-                    let m = rf[l];
+                    let (g, p3) = next[l];
+                    let m = rf[a];
                     let f = g - m;
                     let h = history[l];
                     let ([m_prev, m2], [f_prev, f2]) = (h.m, h.f);
@@ -599,18 +602,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         g
                     };
                     history[l].push(m, f, clock);
-                    rf[l] = m_new;
-                    pivot3[l] = p3;
+                    next[l] = (m_new, p3);
                 }
             });
         if zz {
-            let (rf, pivot3) = (&au.return_factor, &w.pivot3);
+            let (next, affected) = (&w.next, &w.affected);
             au.sigma_zz[..owned]
                 .par_iter_mut()
                 .enumerate()
                 .for_each(|(a, szz)| {
                     if affected[a] {
-                        *szz = pivot3[a] + rf[a] * (szz_trial[a] - pivot3[a]);
+                        let (m, p3) = next[a];
+                        *szz = p3 + m * (szz_trial[a] - p3);
                     }
                 });
         }

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Re-splits every force-transmitting pair with a side of `M < 1` now or in its
     /// current split (so an automaton that stops yielding gets its elastic split back),
-    /// with the current factors `M` and side pivots `p_3`; adds the change of the pair
+    /// with the factors `M` and side pivots `p_3` of `next`; adds the change of the pair
     /// work. Then records the split of every automaton.
     pub(super) fn resplit_pairs(&mut self) {
         let dt = self.config.dt;
@@ -33,7 +33,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let w = &mut self.plastic_work;
         let p = &mut self.pairs;
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
-        let (pivot3, split) = (&w.pivot3, &w.split);
+        let (pivot3, next) = (&w.pivot3, &w.next);
         let (dr_all, tau_dl, normal) = (&p.dr, &p.tau_dl, &p.normal);
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
@@ -54,8 +54,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     }
                     let [i, j] = ij[k];
                     let (i, j) = (i as usize, j as usize);
-                    let (mi, mj) = (rf[i], rf[j]);
-                    let ((mi0, pi0), (mj0, pj0)) = (split[i], split[j]);
+                    let ((mi, pi3), (mj, pj3)) = (next[i], next[j]);
+                    let ((mi0, pi0), (mj0, pj0)) = ((rf[i], pivot3[i]), (rf[j], pivot3[j]));
                     if mi >= 1.0 && mj >= 1.0 && mi0 >= 1.0 && mj0 >= 1.0 {
                         continue;
                     }
@@ -98,7 +98,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         q: [qi, qj],
                         two_g: [ci.two_g, cj.two_g],
                         m: [mi, mj],
-                        p3: [pivot3[i], pivot3[j]],
+                        p3: [pi3, pj3],
                         dp: [dpi, dpj],
                     };
                     let soft = laws.soft();
@@ -126,7 +126,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .collect_into_vec(&mut parts);
         self.energy.pair_work += ordered_sum(&parts);
         self.chunk_sums = parts;
-        w.record_split(rf);
+        w.record_split(&mut self.automata.return_factor);
     }
 }
 
