@@ -70,6 +70,14 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     // the second half kick.
                     let dphi = (au.angvel[j] - au.angvel[i]) * dt;
                     let dm_el = couple_increment::<D>(&normal[k], &dphi, pc.couple_stiffness);
+                    // The side laws of the pair for the factors and side pivots `m`, `p3`.
+                    let split = |m, p3| SideLaws {
+                        q: [qi, qj],
+                        two_g: [ci.two_g, cj.two_g],
+                        m,
+                        p3,
+                        dp: [dpi, dpj],
+                    };
                     let (s_old, lever_old, shear0, couple0) = if mi0 >= 1.0 && mj0 >= 1.0 {
                         // Elastically split values (the elastic update's in the first
                         // re-split of a step): undo the elastic increment.
@@ -78,13 +86,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         let s_old = sigma[l] - ds_el;
                         (s_old, lever[l] - qi * (ds_el - dpi) / ci.two_g, 1.0, 1.0)
                     } else {
-                        let split0 = SideLaws {
-                            q: [qi, qj],
-                            two_g: [ci.two_g, cj.two_g],
-                            m: [mi0, mj0],
-                            p3: [pi0, pj0],
-                            dp: [dpi, dpj],
-                        };
+                        let split0 = split([mi0, mj0], [pi0, pj0]);
                         let s_old = split0.start_force(sigma[l], dr);
                         let lever_old = lever[l] - split0.lever_shift(s_old, sigma[l]);
                         (
@@ -94,13 +96,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             0.5 * (mi0 + mj0),
                         )
                     };
-                    let laws = SideLaws {
-                        q: [qi, qj],
-                        two_g: [ci.two_g, cj.two_g],
-                        m: [mi, mj],
-                        p3: [pi3, pj3],
-                        dp: [dpi, dpj],
-                    };
+                    let laws = split([mi, mj], [pi3, pj3]);
                     let soft = laws.soft();
                     let s_new = laws.force(s_old, dr);
                     // The shear is the elastic update's, rescaled from the compliance
