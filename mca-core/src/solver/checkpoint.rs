@@ -290,9 +290,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         w.f64s("automata.inertia", 1, a.inertia.clone());
         w.f64s("automata.volume", 1, a.volume.clone());
         w.put("automata.material", 1, ColumnData::U16(a.material.clone()));
-        let (stress, skew, pivot) = self.stress_state();
+        let (stress, pivot) = self.stress_state();
         w.f64s("automata.stress", 6, flat_sym(&stress));
-        w.vectors("automata.skew", &skew);
+        w.vectors("automata.skew", &self.skews());
         w.f64s("automata.pivot", 1, pivot.into_owned());
         w.f64s("automata.dpivot", 1, a.dpivot.clone());
         // Columns of every automaton, also where the solver keeps no such array.

@@ -156,8 +156,6 @@ pub(super) struct PlasticWork<St> {
     /// Per automaton: whether it had `M < 1` in a re-split of this step (so its pairs
     /// have been re-split).
     pub(super) yielded: Vec<bool>,
-    /// Whether `yielded` holds a re-split of the last step.
-    split_dirty: bool,
     /// Per chunk: the largest residual and the five sums of the Anderson coefficients
     /// (`df_1.f`, `df_1.df_1`, `df_1.df_2`, `df_2.df_2`, `df_2.f`).
     pub(super) residual: Vec<[Real; 6]>,
@@ -185,7 +183,6 @@ impl<St: Copy + Default> PlasticWork<St> {
             pass_clock: 1,
             affected: vec![false; n],
             yielded: vec![false; n],
-            split_dirty: false,
             residual: Vec::with_capacity(n.div_ceil(CHUNK)),
             m0: vec![1.0; n],
             return_ratio: vec![1.0; n],
@@ -195,9 +192,7 @@ impl<St: Copy + Default> PlasticWork<St> {
     /// Sizes the scratch for `n` automata (allocates only when they grew) and forgets
     /// the re-splits of the last step.
     fn fit(&mut self, n: usize) {
-        if std::mem::take(&mut self.split_dirty) {
-            self.yielded.fill(false);
-        }
+        self.yielded.clear();
         self.yielded.resize(n, false);
         self.state0.resize(n, St::default());
         if !self.szz_trial.is_empty() {
@@ -234,7 +229,6 @@ impl<St: Copy + Default> PlasticWork<St> {
                     yielded[l] |= m < 1.0;
                 }
             });
-        self.split_dirty = true;
     }
 
     /// Heap bytes, bytes.
@@ -305,6 +299,23 @@ fn surface_factor(a: &Sym3, b: &Sym3, t: Real, m_rr: Real) -> Real {
     } else {
         m_rr
     }
+}
+
+/// The radial map `p_3 + M (sigma_zz^tr - p_3)` of the trial `sigma_zz` (PE-3, Pa)
+/// with each automaton's `(M, p_3)` of `next`, into `sigma_zz`, for the automata that
+/// `pick(a, M)` selects (the others keep theirs).
+fn return_sigma_zz(
+    sigma_zz: &mut [Real],
+    szz_trial: &[Real],
+    next: &[(Real, Real)],
+    pick: impl Fn(usize, Real) -> bool + Sync,
+) {
+    sigma_zz.par_iter_mut().enumerate().for_each(|(a, szz)| {
+        let (m, p3) = next[a];
+        if pick(a, m) {
+            *szz = p3 + m * (szz_trial[a] - p3);
+        }
+    });
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -380,16 +391,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         if zz {
             // The trial `sigma_zz`, and the returned one of the yielding automata.
             w.szz_trial[..owned].copy_from_slice(&au.sigma_zz[..owned]);
-            let next = &w.next;
-            au.sigma_zz[..owned]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(a, szz)| {
-                    let (m, p3) = next[a];
-                    if m < 1.0 {
-                        *szz = p3 + m * (*szz - p3);
-                    }
-                });
+            let szz = &mut au.sigma_zz[..owned];
+            return_sigma_zz(szz, &w.szz_trial, &w.next, |_, m| m < 1.0);
         }
         // Ghost copies keep their factors; their side pivots are their trial means.
         // Without a yielding automaton no pair is re-split and they keep them as they are.
@@ -606,16 +609,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 }
             });
         if zz {
-            let (next, affected) = (&w.next, &w.affected);
-            au.sigma_zz[..owned]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(a, szz)| {
-                    if affected[a] {
-                        let (m, p3) = next[a];
-                        *szz = p3 + m * (szz_trial[a] - p3);
-                    }
-                });
+            let szz = &mut au.sigma_zz[..owned];
+            return_sigma_zz(szz, szz_trial, &w.next, |a, _| affected[a]);
         }
     }
 }

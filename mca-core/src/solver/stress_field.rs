@@ -15,12 +15,8 @@ use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use std::borrow::Cow;
 
-/// Stresses (Pa), skew axial vectors (Pa) and pivots (Pa) of all automata.
-pub(super) type StressState<'a, D> = (
-    Cow<'a, [<D as Dim>::Sym]>,
-    Cow<'a, [<D as Dim>::AngVector]>,
-    Cow<'a, [Real]>,
-);
+/// Stresses (Pa) and pivots (Pa) of all automata.
+pub(super) type StressState<'a, D> = (Cow<'a, [<D as Dim>::Sym]>, Cow<'a, [Real]>);
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Whether a step of this solver leaves the average stresses ungathered (elastic,
@@ -57,23 +53,19 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
     /// The pivot mean stresses `p` after the last step, Pa.
     pub fn pivots(&self) -> Cow<'_, [Real]> {
-        self.stress_state().2
+        self.stress_state().1
     }
 
-    /// Stresses, skews and pivots together (one gather when they are not stored).
+    /// Stresses and pivots together (one gather when they are not stored).
     pub(super) fn stress_state(&self) -> StressState<'_, D> {
         let a = &self.automata;
         if self.stress_current {
-            return (
-                Cow::Borrowed(&a.stress[..]),
-                self.skews(),
-                Cow::Borrowed(&a.pivot[..]),
-            );
+            return (Cow::Borrowed(&a.stress[..]), Cow::Borrowed(&a.pivot[..]));
         }
         let n = a.len();
         let (mut stress, mut pivot) = (vec![D::Sym::default(); n], vec![0.0; n]);
         self.gather_stress_into(&mut stress, &mut pivot);
-        (Cow::Owned(stress), self.skews(), Cow::Owned(pivot))
+        (Cow::Owned(stress), Cow::Owned(pivot))
     }
 
     /// Stores the average stresses, skew axial vectors and pivots (Pa) of the owned
