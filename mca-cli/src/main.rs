@@ -5,6 +5,7 @@ mod bench;
 mod build;
 mod checkpoint;
 mod estimate;
+mod huge_pages;
 mod output;
 mod registry;
 mod runner;
@@ -20,6 +21,10 @@ mod verify;
 mod work_precision;
 
 use anyhow::Result;
+
+/// Large arrays on huge pages where the kernel offers them ([`huge_pages`]).
+#[global_allocator]
+static ALLOCATOR: huge_pages::HugePages = huge_pages::HugePages;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 

@@ -5,6 +5,7 @@
 
 use super::pair_class::PairConstants;
 use super::par::CHUNK;
+use super::prefetch;
 use super::state::{zz_of, Incidence, Pairs};
 use super::Solver;
 use crate::material::StressMode;
@@ -143,6 +144,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
+                    prefetch::pairs_of(a + prefetch::AHEAD, p, inc);
                     let g = gather_one::<D, true, false, false>(
                         a,
                         volume[a],
@@ -177,6 +179,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
+                    prefetch::pairs_of(a + prefetch::AHEAD, p, inc);
                     let g = gather_one::<D, true, true, false>(
                         a,
                         volume[a],
@@ -220,6 +223,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..force.len() {
                     let a = base + l;
+                    let ahead = a + prefetch::AHEAD;
+                    if only.is_none_or(|f| f.get(ahead).copied().unwrap_or(false)) {
+                        prefetch::pairs_of(ahead, p, inc);
+                    }
                     if only.is_some_and(|f| !f[a]) {
                         continue;
                     }

@@ -149,6 +149,7 @@ mod avx2 {
     use crate::solver::kinematics::close_gap;
     use crate::solver::pair_class::PairConstants;
     use crate::solver::pair_state;
+    use crate::solver::prefetch;
 
     /// The tilt of formulation 7.3 (`D3::tilt`): the smallest rotation taking the unit
     /// `a` onto the unit `b`, applied to `v`; `-v` for antiparallel normals.
@@ -171,9 +172,22 @@ mod avx2 {
     pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
         let n = c.tau.len() / W * W;
         for g in (0..n).step_by(W) {
+            ends_ahead(s, c.base + g + prefetch::AHEAD_PAIRS);
             group(s, c, g, work);
         }
         n
+    }
+
+    /// Fetches the motion of the `j` ends of the four pairs from `k` (their `i` ends
+    /// follow each other in memory, which the hardware fetches by itself).
+    #[inline(always)]
+    fn ends_ahead(s: &Shared, k: usize) {
+        for p in s.ij.get(k..k + W).unwrap_or_default() {
+            let j = p[1] as usize;
+            prefetch::element(s.pos, j);
+            prefetch::element(s.vel, j);
+            prefetch::element(s.angvel, j);
+        }
     }
 
     /// The four pairs `g..g + 4` of the chunk, as the one-pair loop of

@@ -28,6 +28,7 @@ mod pair_class;
 mod par;
 mod plastic;
 mod plastic_split;
+mod prefetch;
 pub mod rigid;
 mod stability;
 mod state;
