@@ -171,8 +171,11 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
         let n = c.tau.len() / W * W;
+        let fetch = prefetch::worth_it(s.ij.len());
         for g in (0..n).step_by(W) {
-            ends_ahead(s, c.base + g + prefetch::AHEAD_PAIRS);
+            if fetch {
+                ends_ahead(s, c.base + g + prefetch::AHEAD_PAIRS);
+            }
             group(s, c, g, work);
         }
         n

@@ -11,6 +11,17 @@
 use super::state::{Incidence, Pairs};
 use crate::math::Dim;
 
+/// Pairs above which the passes prefetch. Below, the pair and automaton state (about
+/// 1 KB an automaton, 6 pairs an automaton in 3D) stays in the last-level cache, and
+/// prefetching only adds instructions: it made 1e3 and 1e4 automata 6-7 % slower.
+pub(super) const ABOVE_PAIRS: usize = 1 << 17;
+
+/// Whether the passes over `pairs` pairs prefetch (see [`ABOVE_PAIRS`]).
+#[inline]
+pub(super) fn worth_it(pairs: usize) -> bool {
+    pairs > ABOVE_PAIRS
+}
+
 /// How many automata ahead of the one being gathered the pair values are fetched.
 pub(super) const AHEAD: usize = 16;
 
