@@ -5,7 +5,6 @@
 
 use super::pair_class::PairConstants;
 use super::par::CHUNK;
-use super::prefetch;
 use super::state::{zz_of, Incidence, Pairs};
 use super::Solver;
 use crate::material::StressMode;
@@ -136,7 +135,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
         let uniform = p.uniform();
-        let fetch = prefetch::worth_it(p.len());
         let (volume, sigma_zz) = (&self.automata.volume, &self.automata.sigma_zz);
         (stress.par_chunks_mut(CHUNK), pivot.par_chunks_mut(CHUNK))
             .into_par_iter()
@@ -145,9 +143,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
-                    if fetch {
-                        prefetch::pairs_of(a + prefetch::AHEAD, p, inc);
-                    }
                     let g = gather_one::<D, true, false, false>(
                         a,
                         volume[a],
@@ -168,7 +163,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
         let uniform = p.uniform();
-        let fetch = prefetch::worth_it(p.len());
         let au = &mut self.automata;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         (
@@ -183,9 +177,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..stress.len() {
                     let a = base + l;
-                    if fetch {
-                        prefetch::pairs_of(a + prefetch::AHEAD, p, inc);
-                    }
                     let g = gather_one::<D, true, true, false>(
                         a,
                         volume[a],
@@ -217,7 +208,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
         let uniform = p.uniform();
-        let fetch = prefetch::worth_it(p.len());
         let au = &mut self.automata;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         (
@@ -230,10 +220,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 for l in 0..force.len() {
                     let a = base + l;
-                    let ahead = a + prefetch::AHEAD;
-                    if fetch && only.is_none_or(|f| f.get(ahead).copied().unwrap_or(false)) {
-                        prefetch::pairs_of(ahead, p, inc);
-                    }
                     if only.is_some_and(|f| !f[a]) {
                         continue;
                     }

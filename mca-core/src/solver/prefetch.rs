@@ -1,15 +1,15 @@
-//! Software prefetch of values a pass reads out of order, a little ahead of their use.
+//! Software prefetch of the automaton motion the pair kinematics reads out of order.
 //!
-//! The gathers over automata read, for each automaton, the pairs it is side `j` of:
-//! pairs of lower automata, one sequence per neighbour direction and per pair array.
-//! The pair kinematics reads the motion of each pair's `j` end, again one sequence per
-//! neighbour direction. There are more such sequences than the hardware prefetcher
-//! follows, so past the cache (from about 1e5 automata) such reads wait on memory.
-//! Asking for them a few automata or pairs ahead hides part of that wait. A prefetch
-//! only warms the cache: no value changes.
-
-use super::state::{Incidence, Pairs};
-use crate::math::Dim;
+//! The kinematics runs over the pairs in order, so the `i` ends of the pairs follow each
+//! other, but their `j` ends come as about seven interleaved sequences, one per
+//! neighbour direction (automata are in Morton order). That is more than the hardware
+//! prefetcher follows, so past the cache (from about 1e5 automata) those reads wait on
+//! memory; asking for them some pairs ahead hides part of that wait. A prefetch only
+//! warms the cache: no value changes.
+//!
+//! The gathers over automata read the pairs an automaton is side `j` of in the same
+//! way, but prefetching those made the force gather 6-27 % slower once the arrays were
+//! on huge pages (measured in one process), so they do not.
 
 /// Pairs above which the passes prefetch. Below, the pair and automaton state (about
 /// 1 KB an automaton, 6 pairs an automaton in 3D) stays in the last-level cache, and
@@ -21,9 +21,6 @@ pub(super) const ABOVE_PAIRS: usize = 1 << 17;
 pub(super) fn worth_it(pairs: usize) -> bool {
     pairs > ABOVE_PAIRS
 }
-
-/// How many automata ahead of the one being gathered the pair values are fetched.
-pub(super) const AHEAD: usize = 16;
 
 /// How many pairs ahead of the ones being updated the pair kinematics fetches the
 /// motion of their `j` ends.
@@ -48,25 +45,4 @@ pub(super) fn element<T>(s: &[T], k: usize) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (s, k);
-}
-
-/// Fetches what a gather of automaton `a` reads of the pairs it is side `j` of (the
-/// pairs it is side `i` of follow each other in memory, which the hardware fetches by
-/// itself); nothing when `a` is past the last automaton.
-#[inline(always)]
-pub(super) fn pairs_of<D: Dim>(a: usize, p: &Pairs<D>, inc: &Incidence) {
-    if a + 1 >= inc.offsets.len() {
-        return;
-    }
-    for &e in inc.of(a) {
-        if e & 1 == 1 {
-            let k = (e >> 1) as usize;
-            element(&p.normal, k);
-            element(&p.tau, k);
-            element(&p.couple, k);
-            element(&p.sigma, k);
-            element(&p.lever, k);
-            element(&p.dist, k);
-        }
-    }
 }
