@@ -21,12 +21,12 @@ mod verify;
 mod work_precision;
 
 use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
 
 /// Large arrays on huge pages where the kernel offers them ([`huge_pages`]).
 #[global_allocator]
 static ALLOCATOR: huge_pages::HugePages = huge_pages::HugePages;
-use clap::{Parser, Subcommand};
-use std::path::{Path, PathBuf};
 
 /// Movable Cellular Automata: elastic-plastic deformation and fracture of solids.
 #[derive(Parser)]

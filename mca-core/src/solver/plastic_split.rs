@@ -149,10 +149,17 @@ impl SideLaws {
         [0, 1].map(|k| self.p3[k] + self.m[k] * (s0 + self.dp[k] - self.p3[k]))
     }
 
+    /// The secant side stiffnesses `b_k = 2 G_k M_k`, Pa.
+    #[inline(always)]
+    fn stiffness(&self) -> [Real; 2] {
+        [0, 1].map(|k| self.two_g[k] * self.m[k])
+    }
+
     /// The series secant compliance `q_i / b_i + q_j / b_j`, m/Pa.
     #[inline(always)]
     fn soft(&self) -> Real {
-        self.q[0] / (self.two_g[0] * self.m[0]) + self.q[1] / (self.two_g[1] * self.m[1])
+        let [bi, bj] = self.stiffness();
+        self.q[0] / bi + self.q[1] / bj
     }
 
     /// The shared normal force (Pa) of the split for the start-of-step force `s0` (Pa)
@@ -160,7 +167,7 @@ impl SideLaws {
     #[inline(always)]
     fn force(&self, s0: Real, dr: Real) -> Real {
         let [ai, aj] = self.offsets(s0);
-        let (bi, bj) = (self.two_g[0] * self.m[0], self.two_g[1] * self.m[1]);
+        let [bi, bj] = self.stiffness();
         (dr + ai * self.q[0] / bi + aj * self.q[1] / bj) / self.soft()
     }
 
@@ -171,7 +178,7 @@ impl SideLaws {
     fn start_force(&self, s: Real, dr: Real) -> Real {
         let [qi, qj] = self.q;
         let (ei, ej) = (qi / self.two_g[0], qj / self.two_g[1]);
-        let (bi, bj) = (self.two_g[0] * self.m[0], self.two_g[1] * self.m[1]);
+        let [bi, bj] = self.stiffness();
         let free = dr
             + qi * self.p3[0] * (1.0 - self.m[0]) / bi
             + qj * self.p3[1] * (1.0 - self.m[1]) / bj
@@ -185,7 +192,7 @@ impl SideLaws {
     #[inline(always)]
     fn lever_shift(&self, s0: Real, s: Real) -> Real {
         let [ai, _] = self.offsets(s0);
-        self.q[0] * (s - ai) / (self.two_g[0] * self.m[0])
+        self.q[0] * (s - ai) / self.stiffness()[0]
     }
 }
 

@@ -11,12 +11,13 @@
 //! way, but prefetching those made the force gather 6-27 % slower once the arrays were
 //! on huge pages (measured in one process), so they do not.
 
-/// Pairs above which the passes prefetch. Below, the pair and automaton state (about
-/// 1 KB an automaton, 6 pairs an automaton in 3D) stays in the last-level cache, and
-/// prefetching only adds instructions: it made 1e3 and 1e4 automata 6-7 % slower.
+/// Pairs above which the kinematics prefetches. Below, the pair and automaton state
+/// (about 1 KB an automaton, 6 pairs an automaton in 3D) stays in the last-level cache,
+/// where a prefetch only adds instructions (alternated runs at 1e3 and 1e4 automata
+/// looked 6-7 % slower with it; not resolved in one process).
 pub(super) const ABOVE_PAIRS: usize = 1 << 17;
 
-/// Whether the passes over `pairs` pairs prefetch (see [`ABOVE_PAIRS`]).
+/// Whether the kinematics over `pairs` pairs prefetches (see [`ABOVE_PAIRS`]).
 #[inline]
 pub(super) fn worth_it(pairs: usize) -> bool {
     pairs > ABOVE_PAIRS
