@@ -173,6 +173,8 @@ fn block_slides_on_a_wall_at_mu_times_the_normal_force() {
     .unwrap();
     let steps = ((t2 + 4e-4) / s.config.dt) as u64;
     let (mut peak, mut late, mut count): (Real, Real, u32) = (0.0, 0.0, 0);
+    // Late steps with a contact slipping at the kinetic limit.
+    let mut slipping_steps = 0;
     for k in 0..steps {
         s.advance().unwrap();
         let r = s.rigid.bodies[0].reaction;
@@ -183,17 +185,17 @@ fn block_slides_on_a_wall_at_mu_times_the_normal_force() {
         if k > 3 * steps / 4 {
             late += ratio;
             count += 1;
+            let h = &s.rigid.bodies[0].history;
+            slipping_steps += h.state.iter().any(|&c| c == SLIDING) as u32;
         }
     }
     let sliding = late / count as Real;
     let r = s.rigid.bodies[0].reaction;
-    let h = &s.rigid.bodies[0].history;
-    let slipping = h.state.iter().filter(|&&c| c == SLIDING).count();
     let bottom: Vec<u32> = (0..nx as u32).collect();
     let travel = c(s.group_displacement(&bottom), 0);
     let drive = vx * (s.time - t2 - 0.5 * ramp);
     eprintln!(
-        "block on a rigid plate: normal {:.4e} N, peak {peak:.4} (mu_s {mu_s}), sliding {sliding:.4} (mu_k {mu_k})",
+        "block on a rigid plate: normal {:.4e} N, peak {peak:.4} (mu_s {mu_s}), sliding {sliding:.4} (mu_k {mu_k}), slipping in {slipping_steps} of the last {count} steps",
         c(r, 1)
     );
     assert!(
@@ -202,8 +204,8 @@ fn block_slides_on_a_wall_at_mu_times_the_normal_force() {
         c(r, 1)
     );
     assert!(
-        slipping > 0 && travel > 0.9 * drive,
-        "slid {travel} m of {drive} m"
+        2 * slipping_steps > count && travel > 0.9 * drive,
+        "slid {travel} m of {drive} m, slipping in {slipping_steps} of {count} steps"
     );
     assert!((peak - mu_s).abs() <= 0.05 * mu_s, "peak ratio {peak}");
     assert!(
