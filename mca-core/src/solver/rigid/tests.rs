@@ -186,7 +186,7 @@ fn block_slides_on_a_wall_at_mu_times_the_normal_force() {
             late += ratio;
             count += 1;
             let h = &s.rigid.bodies[0].history;
-            slipping_steps += h.state.iter().any(|&c| c == SLIDING) as u32;
+            slipping_steps += h.state.contains(&SLIDING) as u32;
         }
     }
     let sliding = late / count as Real;
