@@ -60,11 +60,18 @@ pub struct Case {
     diameter: usize,
 }
 
-/// The case: a disc 24 automata across (quick) or 40 (full).
-pub fn cases(quick: bool) -> Vec<Case> {
+/// The case: a disc 40 automata across (1449 automata), also in the quick suite.
+///
+/// The load at the first break is deterministic, but the peak comes after a sequence of
+/// breaks whose order a round-off perturbation can change. On a disc 24 across (518
+/// automata) flat speeds changed by 1e-14 to 3e-12 of themselves moved the peak's
+/// centre tension from 1.0 % to 10.2 % above the strength (eight runs; the first break
+/// stayed at 0.085 %), so a 5 % check of it passed or failed by chance. At 40 across
+/// the same perturbations gave 2.2 % to 3.3 %.
+pub fn cases() -> Vec<Case> {
     vec![Case {
         name: "brazilian-disc-maxnormal-hex-ps",
-        diameter: if quick { 24 } else { 40 },
+        diameter: 40,
     }]
 }
 

@@ -121,7 +121,7 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for c in contact::cases(quick).iter().filter(|c| keep(c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
-    for c in brazilian::cases(quick).iter().filter(|c| keep(c.name)) {
+    for c in brazilian::cases().iter().filter(|c| keep(c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
     Ok(())
@@ -173,7 +173,7 @@ pub fn cases(
         }
         out.extend(case.run()?);
     }
-    for case in brazilian::cases(quick) {
+    for case in brazilian::cases() {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
