@@ -416,11 +416,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
     /// Steps 2-4 for every automaton with a pair re-split this step (one that transmits
     /// force and has a side that yielded in a re-split), in one pass: its stress and
-    /// pivot gathered from the re-split pairs with its face frame, then, for an owned automaton, the consistent
-    /// trial, the return from the start-of-step state (written to `automata.state`), the
-    /// residual and the plain update `(M, p_3)` into the scratch. The other automata
-    /// keep their trial values, which are final. Returns the largest residual and the
-    /// two Anderson coefficients of the update (`commit_return`).
+    /// pivot gathered from the re-split pairs with its face frame, then, for an owned
+    /// automaton, the consistent trial, the return from the start-of-step state (written
+    /// to `automata.state`), the residual and the plain update `(M, p_3)` into the
+    /// scratch. The other automata keep their trial values, which are final. Returns the
+    /// largest residual and the two Anderson coefficients of the update
+    /// (`commit_return`).
     fn gather_and_return(&mut self) -> (Real, [Real; 2]) {
         let dt = self.config.dt;
         let mode = self.config.mode;
