@@ -692,6 +692,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
             bail!("run.mean_stress: tol must be > 0 and max_sweeps >= 1");
         }
     }
+    config.pivot_start = run.pivot_start;
     config.damping = run.damping;
     if let Some(t) = run.plastic_tolerance {
         if !(t > 0.0 && t < 1.0) {

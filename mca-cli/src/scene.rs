@@ -422,6 +422,9 @@ pub struct RunConfig {
     /// Pivot scheme (default converged, tol 1e-4).
     #[serde(default)]
     pub mean_stress: Option<mca_core::solver::MeanStressScheme>,
+    /// Start of the pivot sweeps (default: extrapolated from the last steps).
+    #[serde(default)]
+    pub pivot_start: mca_core::solver::PivotStart,
     /// Damping.
     #[serde(default)]
     pub damping: mca_core::solver::Damping,

@@ -13,6 +13,7 @@
 //! The constitutive state `R::State` is opaque here: the caller passes an encoder to
 //! `f64` values and the matching decoder.
 
+use super::pivot_history::PivotHistory;
 use super::{Energy, Solver};
 use crate::error::{Error, Result};
 use crate::math::{Dim, Real, Sym3, SymTensor, VectorSpace};
@@ -320,6 +321,14 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let ratio = &self.plastic_work.return_ratio;
             w.f64s("plastic.return_ratio", 1, ratio.clone());
         }
+        if let Some((corrections, depth)) = self.pivot_work.history.columns() {
+            w.f64s("pivot.corrections", 2, corrections);
+            w.put(
+                "pivot.history_steps",
+                1,
+                ColumnData::U32(vec![depth.into()]),
+            );
+        }
         // Pairs.
         w.put(
             "pairs.ij",
@@ -595,6 +604,16 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             _ if R::HAS_CORRECTION => vec![1.0; n],
             _ => Vec::new(),
         };
+        // The start of the pivot sweeps (none: checkpoints from before it existed, or
+        // runs that start from the local predictor).
+        let history = match snap.column("pivot.history_steps") {
+            Some(_) => {
+                let depth = r.u32s("pivot.history_steps", 1, 1)?[0];
+                let flat = r.f64s("pivot.corrections", 2, n)?;
+                PivotHistory::from_columns(flat, depth.min(2) as u8)
+            }
+            None => PivotHistory::default(),
+        };
         let time = r.f64s("time", 1, 1)?[0];
         let step = r.u64s("step", 1, 1)?[0];
         let last_sweeps = r.u32s("last_sweeps", 1, 1)?[0];
@@ -617,6 +636,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         self.reactions = reactions;
         self.rigid.bodies = bodies;
         self.plastic_work.return_ratio = return_ratio;
+        self.pivot_work.history = history;
         self.time = time;
         self.step = step;
         self.last_sweeps = last_sweeps;

@@ -80,6 +80,20 @@ impl MeanStressScheme {
     }
 }
 
+/// Where the pivot sweeps of a step start (`Converged` and `Chebyshev` schemes; the
+/// seed's predictor-corrector always starts from the local predictor).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PivotStart {
+    /// The local predictor plus the correction of the last two steps extrapolated in
+    /// time (see the solver's `pivot_history` module). Same fixed point and stopping
+    /// test, fewer sweeps.
+    #[default]
+    Extrapolated,
+    /// The local predictor alone, exact for uniform increments (4.2).
+    Local,
+}
+
 /// Damping for quasi-static runs (formulation 10.3). All zero by default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -136,6 +150,8 @@ pub struct SolverConfig {
     pub dt: Real,
     /// Pivot coupling scheme.
     pub mean_stress: MeanStressScheme,
+    /// Start of the pivot sweeps.
+    pub pivot_start: PivotStart,
     /// Damping.
     pub damping: Damping,
     /// Bending and torsion couple factors `[beta_b, beta_t]` (formulation 7.2).
@@ -161,6 +177,7 @@ impl SolverConfig {
             mode,
             dt,
             mean_stress: MeanStressScheme::default(),
+            pivot_start: PivotStart::default(),
             damping: Damping::default(),
             couple_factors: [1.0, 1.0],
             check_every: 100,

@@ -19,8 +19,9 @@
 //! (`CoefTable`; a lattice block has a handful of distinct values), 6 bytes an entry
 //! with the neighbour index instead of 12.
 
-use super::config::MeanStressScheme;
+use super::config::{MeanStressScheme, PivotStart};
 use super::par::{DisjointSlice, CHUNK};
+use super::pivot_history::PivotHistory;
 use super::Solver;
 use crate::math::{Dim, Real};
 use crate::response::ResponseFunction;
@@ -53,6 +54,9 @@ pub(super) struct PivotWork {
     rho: Real,
     /// Whether `coef`, `other`, `diag` and `off` hold this solver's pairs.
     pub(super) fresh: bool,
+    /// The corrections of the last steps, for the start of the sweeps (empty when they
+    /// start from the local predictor).
+    pub(super) history: PivotHistory,
 }
 
 impl PivotWork {
@@ -68,6 +72,7 @@ impl PivotWork {
             off: Vec::new(),
             rho: 0.0,
             fresh: false,
+            history: PivotHistory::default(),
         }
     }
 
@@ -81,6 +86,7 @@ impl PivotWork {
             * size_of::<Real>()
             + self.other.capacity() * size_of::<u32>()
             + self.table.heap_bytes()
+            + self.history.heap_bytes()
     }
 
     /// What a sweep reads besides the coefficients.
@@ -123,9 +129,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let explicit = matches!(self.config.mean_stress, MeanStressScheme::Explicit);
         let keep = self.keeps_coefficients();
         let scheme = self.mean_stress_scheme();
+        let warm = self.warm_start();
         let w = &mut self.pivot_work;
+        if warm {
+            w.history.fit(n);
+        } else {
+            w.history.clear();
+        }
         if keep && w.fresh {
-            self.pivot_rhs();
+            self.pivot_rhs(warm);
         } else {
             let ne = self.incidence.entries.len();
             w.rhs.resize(n, 0.0);
@@ -148,6 +160,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 DisjointSlice::new(&mut w.other[..]),
                 DisjointSlice::new(&mut w.off[..]),
             );
+            let depth = w.history.depth();
+            let (last_all, before_all) = w.history.slots();
             w.rhs
                 .par_chunks_mut(CHUNK)
                 .zip(w.diag.par_chunks_mut(CHUNK))
@@ -164,6 +178,17 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         unsafe { (coef_all.range(e0, e1), other_all.range(e0, e1)) };
                     let off_kept = if keep {
                         unsafe { off_all.range(base, base + rhs.len()) }
+                    } else {
+                        Default::default()
+                    };
+                    // SAFETY: as above (automaton ranges).
+                    let (last, before): (&mut [Real], &mut [Real]) = if warm {
+                        unsafe {
+                            (
+                                last_all.range(base, base + rhs.len()),
+                                before_all.range(base, base + rhs.len()),
+                            )
+                        }
                     } else {
                         Default::default()
                     };
@@ -212,7 +237,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             ca.k_d * theta / au.volume[a]
                         } else {
                             // Local predictor, exact for uniform increments: dp_j = dp_i.
-                            b / (1.0 - diag[l] - off)
+                            let pred = b / (1.0 - diag[l] - off);
+                            if warm {
+                                PivotHistory::start(depth, pred, &mut last[l], &mut before[l])
+                            } else {
+                                pred
+                            }
                         };
                     }
                 });
@@ -237,7 +267,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
         let w = &mut self.pivot_work;
         std::mem::swap(&mut self.automata.dpivot, &mut w.next);
-        match scheme {
+        let sweeps = match scheme {
             MeanStressScheme::Auto => unreachable!("resolved above"),
             MeanStressScheme::Explicit => 0,
             MeanStressScheme::PredictorCorrector => {
@@ -250,7 +280,21 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let rho = self.pivot_work.rho;
                 self.converge(tol, max_sweeps, rho)
             }
+        };
+        if warm {
+            self.pivot_work.history.finish(&self.automata.dpivot);
         }
+        sweeps
+    }
+
+    /// Whether the sweeps start from the extrapolated corrections of the last steps
+    /// ([`PivotStart::Extrapolated`] with a scheme that sweeps to convergence).
+    fn warm_start(&self) -> bool {
+        self.config.pivot_start == PivotStart::Extrapolated
+            && matches!(
+                self.mean_stress_scheme(),
+                MeanStressScheme::Converged { .. } | MeanStressScheme::Chebyshev { .. }
+            )
     }
 
     /// Diagonal-solved sweeps until the largest change is at most `tol` times the
@@ -288,11 +332,14 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         sweeps
     }
 
-    /// The right-hand side `b_i` and the local predictor of every automaton (the
+    /// The right-hand side `b_i` and the start of the sweeps of every automaton: the
+    /// local predictor, extrapolated with the last corrections when `warm` (the
     /// coefficients are those of the last full pass, whose factors `a_ij` this
     /// recomputes with the same operations).
-    fn pivot_rhs(&mut self) {
+    fn pivot_rhs(&mut self, warm: bool) {
         let w = &mut self.pivot_work;
+        let depth = w.history.depth();
+        let (last_all, before_all) = w.history.slots();
         let p = &self.pairs;
         let inc = &self.incidence;
         let volume = &self.automata.volume;
@@ -306,6 +353,17 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .enumerate()
             .for_each(|(c, (rhs, next))| {
                 let base = c * CHUNK;
+                // SAFETY: each chunk takes its own automaton range.
+                let (last, before): (&mut [Real], &mut [Real]) = if warm {
+                    unsafe {
+                        (
+                            last_all.range(base, base + rhs.len()),
+                            before_all.range(base, base + rhs.len()),
+                        )
+                    }
+                } else {
+                    Default::default()
+                };
                 for l in 0..rhs.len() {
                     let a = base + l;
                     let (lo, hi) = (inc.offsets[a] as usize, inc.offsets[a + 1] as usize);
@@ -325,7 +383,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         b += si * (p.dr[k] / pc.compliance);
                     }
                     rhs[l] = b;
-                    next[l] = b / (1.0 - diag[a] - off[a]);
+                    let pred = b / (1.0 - diag[a] - off[a]);
+                    next[l] = if warm {
+                        PivotHistory::start(depth, pred, &mut last[l], &mut before[l])
+                    } else {
+                        pred
+                    };
                 }
             });
     }

@@ -26,6 +26,7 @@ mod mean_stress;
 mod memory;
 mod pair_class;
 mod par;
+mod pivot_history;
 mod plastic;
 mod plastic_split;
 mod prefetch;
@@ -41,7 +42,7 @@ mod watch;
 
 pub use boundary::{ForceBc, Profile, VelocityBc};
 pub use checkpoint::{Column, ColumnData, Snapshot, SNAPSHOT_VERSION};
-pub use config::{Damping, MeanStressScheme, PlasticIteration, SolverConfig};
+pub use config::{Damping, MeanStressScheme, PivotStart, PlasticIteration, SolverConfig};
 pub use contact::Friction;
 pub use contact_search::NewContacts;
 pub use pair_class::{PairClasses, PairConstants};

@@ -393,3 +393,79 @@ fn reference_distances_follow_from_reference_positions() {
         assert_eq!(r0.to_bits(), r.to_bits(), "pair {k}");
     }
 }
+
+/// The sweeps started from the extrapolated corrections of the last steps reach the
+/// state of the sweeps started from the local predictor, in fewer sweeps: a jittered
+/// block set moving with an affine velocity field, so that waves run through it, for
+/// 120 steps at a tight tolerance.
+#[test]
+fn extrapolated_pivot_start_keeps_the_state_and_saves_sweeps() {
+    let mut seed = 11u64;
+    let jitter = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as Real / (1u64 << 53) as Real - 0.5) * 0.05
+    };
+    let p = cubic(9, 1e-3, jitter);
+    let l = general_l();
+    let run = |start: PivotStart| {
+        let mut cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
+        cfg.mean_stress = MeanStressScheme::Chebyshev {
+            tol: 1e-12,
+            max_sweeps: 500,
+        };
+        cfg.pivot_start = start;
+        let mut s: Solver<D3, Elastic> = Solver::new(&p, Elastic(al()), Never, cfg).unwrap();
+        for a in 0..s.automata.len() {
+            let x = s.automata.pos[a];
+            // A strain rate of about 100 / s.
+            let v: [Real; 3] =
+                std::array::from_fn(|r| 1e8 * (0..3).map(|q| l[r][q] * x[q]).sum::<Real>());
+            s.automata.vel[a] = D3::vector(&v);
+        }
+        s.run(120).unwrap();
+        s
+    };
+    let local = run(PivotStart::Local);
+    let warm = run(PivotStart::Extrapolated);
+    let (want, got) = (local.pivots(), warm.pivots());
+    let scale = want.iter().fold(0.0 as Real, |m, v| m.max(v.abs()));
+    assert!(scale > 0.0);
+    let pivot_off = want
+        .iter()
+        .zip(got.iter())
+        .fold(0.0 as Real, |m, (a, b)| m.max((a - b).abs()))
+        / scale;
+    let moved = local
+        .automata
+        .pos
+        .iter()
+        .zip(&local.automata.ref_pos)
+        .fold(0.0 as Real, |m, (a, b)| m.max((a - b).norm()));
+    let pos_off = local
+        .automata
+        .pos
+        .iter()
+        .zip(&warm.automata.pos)
+        .fold(0.0 as Real, |m, (a, b)| m.max((a - b).norm()))
+        / moved;
+    assert!(
+        pivot_off < 1e-9,
+        "pivots differ by {pivot_off:.2e} of the largest"
+    );
+    assert!(
+        pos_off < 1e-9,
+        "displacements differ by {pos_off:.2e} of the largest"
+    );
+    // At this tolerance a step takes about 21 sweeps; a better start saves a number
+    // of them, at least one a step.
+    let (slow, quick) = (local.timers.sweeps, warm.timers.sweeps);
+    assert!(
+        quick + 120 <= slow,
+        "{slow} sweeps from the local predictor, {quick} extrapolated"
+    );
+    eprintln!(
+        "sweeps {slow} -> {quick}; pivots within {pivot_off:.1e}, displacements within {pos_off:.1e}"
+    );
+}

@@ -1,0 +1,140 @@
+//! The start of the pivot sweeps from the last steps' solutions.
+//!
+//! The sweeps of a step start from the local predictor `b_i / (1 - diag_i - off_i)`,
+//! exact for uniform increments (formulation 4.2). What the sweeps add to it, the
+//! correction `c_i = dp_i - pred_i`, is the non-uniform part of the increment field,
+//! and it changes little from one step to the next: under quasi-static loading it is
+//! nearly constant, in a wave it turns by a small angle per step. So the sweeps of
+//! step `n` start from `pred + 2 c_{n-1} - c_{n-2}` (the correction extrapolated
+//! linearly in time; `pred + c_{n-1}` after one step of history, `pred` on the first
+//! step). Only the start moves: the stopping test and the fixed point are those of
+//! the sweeps from the local predictor.
+
+use super::par::{DisjointSlice, CHUNK};
+use crate::math::Real;
+use rayon::prelude::*;
+
+/// The corrections of the last two steps, per automaton.
+#[derive(Clone, Debug, Default)]
+pub(super) struct PivotHistory {
+    /// Correction of the last step, Pa; between the start of a step's sweeps and
+    /// [`PivotHistory::finish`], this step's local predictor.
+    last: Vec<Real>,
+    /// Correction of the step before, Pa.
+    before: Vec<Real>,
+    /// Steps of history held (0, 1 or 2).
+    depth: u8,
+}
+
+impl PivotHistory {
+    /// Makes room for `n` automata; history of another size is dropped.
+    pub(super) fn fit(&mut self, n: usize) {
+        if self.last.len() != n || self.before.len() != n {
+            self.last = vec![0.0; n];
+            self.before = vec![0.0; n];
+            self.depth = 0;
+        }
+    }
+
+    /// Drops the history and its arrays (a scheme that starts from the predictor).
+    pub(super) fn clear(&mut self) {
+        *self = PivotHistory::default();
+    }
+
+    /// The per-automaton slots `(last, before)` of [`PivotHistory::start`], for the
+    /// chunks of a parallel pass to take their automata's ranges; call
+    /// [`PivotHistory::fit`] first.
+    pub(super) fn slots(&mut self) -> (DisjointSlice<'_, Real>, DisjointSlice<'_, Real>) {
+        (
+            DisjointSlice::new(&mut self.last[..]),
+            DisjointSlice::new(&mut self.before[..]),
+        )
+    }
+
+    /// Steps of history held.
+    pub(super) fn depth(&self) -> u8 {
+        self.depth
+    }
+
+    /// The start of an automaton's sweeps from its local predictor `pred` (Pa) and
+    /// its slots `last`, `before` with `depth` steps of history; keeps `pred` for
+    /// [`PivotHistory::finish`].
+    #[inline(always)]
+    pub(super) fn start(depth: u8, pred: Real, last: &mut Real, before: &mut Real) -> Real {
+        let x0 = match depth {
+            0 => pred,
+            1 => pred + *last,
+            _ => pred + (2.0 * *last - *before),
+        };
+        *before = *last;
+        *last = pred;
+        x0
+    }
+
+    /// After the sweeps: the corrections of this step from the solution `dp` (Pa).
+    pub(super) fn finish(&mut self, dp: &[Real]) {
+        self.last
+            .par_chunks_mut(CHUNK)
+            .zip(dp.par_chunks(CHUNK))
+            .for_each(|(last, dp)| {
+                for (c, x) in last.iter_mut().zip(dp) {
+                    *c = x - *c;
+                }
+            });
+        self.depth = (self.depth + 1).min(2);
+    }
+
+    /// The state carried between steps: `[last, before]` per automaton and the depth
+    /// (empty when there is none).
+    pub(super) fn columns(&self) -> Option<(Vec<Real>, u8)> {
+        if self.depth == 0 {
+            return None;
+        }
+        let flat = self
+            .last
+            .iter()
+            .zip(&self.before)
+            .flat_map(|(l, b)| [*l, *b])
+            .collect();
+        Some((flat, self.depth))
+    }
+
+    /// The history from [`PivotHistory::columns`] (`flat` of two values per
+    /// automaton).
+    pub(super) fn from_columns(flat: &[Real], depth: u8) -> Self {
+        PivotHistory {
+            last: flat.iter().step_by(2).copied().collect(),
+            before: flat.iter().skip(1).step_by(2).copied().collect(),
+            depth: depth.min(2),
+        }
+    }
+
+    /// Heap bytes, bytes.
+    pub(super) fn heap_bytes(&self) -> usize {
+        (self.last.capacity() + self.before.capacity()) * size_of::<Real>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PivotHistory;
+
+    #[test]
+    fn starts_extrapolate_the_correction_linearly() {
+        let mut h = PivotHistory::default();
+        h.fit(1);
+        // Corrections 1, 3, 5 over three steps (predictors 10, 20, 30).
+        let mut starts = Vec::new();
+        for (pred, dp) in [(10.0, 11.0), (20.0, 23.0), (30.0, 35.0), (40.0, 47.0)] {
+            let (last, before) = (&mut h.last[0], &mut h.before[0]);
+            starts.push(PivotHistory::start(h.depth, pred, last, before));
+            h.finish(&[dp]);
+        }
+        // No history, then one step (pred + 1), then linear (pred + 2 * 3 - 1, ...).
+        assert_eq!(starts, vec![10.0, 21.0, 35.0, 47.0]);
+        assert_eq!(h.depth(), 2);
+        let (flat, depth) = h.columns().unwrap();
+        let back = PivotHistory::from_columns(&flat, depth);
+        assert_eq!((back.last, back.before, back.depth), (h.last, h.before, 2));
+    }
+}
