@@ -161,7 +161,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 DisjointSlice::new(&mut w.off[..]),
             );
             let depth = w.history.depth();
-            let (last_all, before_all) = w.history.slots();
+            let slots = w.history.slots(warm);
             w.rhs
                 .par_chunks_mut(CHUNK)
                 .zip(w.diag.par_chunks_mut(CHUNK))
@@ -182,16 +182,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         Default::default()
                     };
                     // SAFETY: as above (automaton ranges).
-                    let (last, before): (&mut [Real], &mut [Real]) = if warm {
-                        unsafe {
-                            (
-                                last_all.range(base, base + rhs.len()),
-                                before_all.range(base, base + rhs.len()),
-                            )
-                        }
-                    } else {
-                        Default::default()
-                    };
+                    let (last, before) = unsafe { slots.range(base, rhs.len()) };
                     for l in 0..rhs.len() {
                         let a = base + l;
                         let ca = consts[au.material[a] as usize];
@@ -339,7 +330,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     fn pivot_rhs(&mut self, warm: bool) {
         let w = &mut self.pivot_work;
         let depth = w.history.depth();
-        let (last_all, before_all) = w.history.slots();
+        let slots = w.history.slots(warm);
         let p = &self.pairs;
         let inc = &self.incidence;
         let volume = &self.automata.volume;
@@ -354,16 +345,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .for_each(|(c, (rhs, next))| {
                 let base = c * CHUNK;
                 // SAFETY: each chunk takes its own automaton range.
-                let (last, before): (&mut [Real], &mut [Real]) = if warm {
-                    unsafe {
-                        (
-                            last_all.range(base, base + rhs.len()),
-                            before_all.range(base, base + rhs.len()),
-                        )
-                    }
-                } else {
-                    Default::default()
-                };
+                let (last, before) = unsafe { slots.range(base, rhs.len()) };
                 for l in 0..rhs.len() {
                     let a = base + l;
                     let (lo, hi) = (inc.offsets[a] as usize, inc.offsets[a + 1] as usize);

@@ -41,14 +41,15 @@ impl PivotHistory {
         *self = PivotHistory::default();
     }
 
-    /// The per-automaton slots `(last, before)` of [`PivotHistory::start`], for the
-    /// chunks of a parallel pass to take their automata's ranges; call
-    /// [`PivotHistory::fit`] first.
-    pub(super) fn slots(&mut self) -> (DisjointSlice<'_, Real>, DisjointSlice<'_, Real>) {
-        (
-            DisjointSlice::new(&mut self.last[..]),
-            DisjointSlice::new(&mut self.before[..]),
-        )
+    /// The per-automaton slots of [`PivotHistory::start`], for the chunks of a parallel
+    /// pass to take their automata's ranges; none unless `on` (then call
+    /// [`PivotHistory::fit`] first).
+    pub(super) fn slots(&mut self, on: bool) -> Slots<'_> {
+        Slots {
+            last: DisjointSlice::new(&mut self.last[..]),
+            before: DisjointSlice::new(&mut self.before[..]),
+            on,
+        }
     }
 
     /// Steps of history held.
@@ -112,6 +113,32 @@ impl PivotHistory {
     /// Heap bytes, bytes.
     pub(super) fn heap_bytes(&self) -> usize {
         (self.last.capacity() + self.before.capacity()) * size_of::<Real>()
+    }
+}
+
+/// The slots `(last, before)` of every automaton during one parallel pass.
+pub(super) struct Slots<'a> {
+    last: DisjointSlice<'a, Real>,
+    before: DisjointSlice<'a, Real>,
+    on: bool,
+}
+
+impl<'a> Slots<'a> {
+    /// The slots of the automata `base..base + len`, empty when the history is off.
+    ///
+    /// # Safety
+    /// Ranges taken during one pass must not overlap.
+    pub(super) unsafe fn range(&self, base: usize, len: usize) -> (&'a mut [Real], &'a mut [Real]) {
+        if !self.on {
+            return Default::default();
+        }
+        // SAFETY: disjoint from the other ranges of the pass (the caller's contract).
+        unsafe {
+            (
+                self.last.range(base, base + len),
+                self.before.range(base, base + len),
+            )
+        }
     }
 }
 

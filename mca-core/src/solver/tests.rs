@@ -224,20 +224,24 @@ fn converged_pivot_approaches_continuum_inside() {
     assert!(errs[2] < errs[1] && errs[1] < errs[0], "{errs:?}");
 }
 
+/// Offsets of 5 % of the spacing at most, from a linear congruential generator seeded
+/// with `seed`.
+fn jitter(mut seed: u64) -> impl FnMut() -> Real {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as Real / (1u64 << 53) as Real - 0.5) * 0.05
+    }
+}
+
 /// Chebyshev-accelerated sweeps reach the fixed point of the plain sweeps, in fewer
 /// sweeps; with a bound of the spectral radius far too small or too large they still do
 /// (the semi-iteration converges for any bound in (0, 1) on a real spectrum).
 #[test]
 fn chebyshev_sweeps_reach_the_plain_fixed_point_in_fewer_sweeps() {
     let l = general_l();
-    let mut seed = 7u64;
-    let jitter = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as Real / (1u64 << 53) as Real - 0.5) * 0.05
-    };
-    let p = cubic(9, 1e-3, jitter);
+    let p = cubic(9, 1e-3, jitter(7));
     let (tol, max_sweeps) = (1e-13, 500);
     let plain = affine_step(
         &p,
@@ -400,14 +404,7 @@ fn reference_distances_follow_from_reference_positions() {
 /// 120 steps at a tight tolerance.
 #[test]
 fn extrapolated_pivot_start_keeps_the_state_and_saves_sweeps() {
-    let mut seed = 11u64;
-    let jitter = move || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as Real / (1u64 << 53) as Real - 0.5) * 0.05
-    };
-    let p = cubic(9, 1e-3, jitter);
+    let p = cubic(9, 1e-3, jitter(11));
     let l = general_l();
     let run = |start: PivotStart| {
         let mut cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
