@@ -74,6 +74,8 @@ pub struct BenchRun {
     pub plastic_passes_per_step: f64,
     /// Mean-stress scheme.
     pub mean_stress: String,
+    /// Start of the pivot sweeps (`Extrapolated` or `Local`).
+    pub pivot_start: String,
     /// Time per phase of the timed steps, s.
     pub phases: Vec<(String, f64)>,
 }
@@ -219,6 +221,7 @@ fn time<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>>(
         plastic_steps: timers.plastic_steps,
         plastic_passes_per_step: timers.plastic_passes as f64 / timers.plastic_steps.max(1) as f64,
         mean_stress: format!("{:?}", s.mean_stress_scheme()),
+        pivot_start: format!("{:?}", s.pivot_start()),
         phases: timers
             .rows()
             .iter()
@@ -506,6 +509,7 @@ mod tests {
             plastic_steps: 0,
             plastic_passes_per_step: 0.0,
             mean_stress: String::new(),
+            pivot_start: String::new(),
             phases: Vec::new(),
         }
     }

@@ -278,6 +278,16 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         sweeps
     }
 
+    /// Where the sweeps of a step start: the configured start for the schemes that
+    /// sweep to convergence, the local predictor for the others.
+    pub fn pivot_start(&self) -> PivotStart {
+        if self.warm_start() {
+            PivotStart::Extrapolated
+        } else {
+            PivotStart::Local
+        }
+    }
+
     /// Whether the sweeps start from the extrapolated corrections of the last steps
     /// ([`PivotStart::Extrapolated`] with a scheme that sweeps to convergence).
     fn warm_start(&self) -> bool {
