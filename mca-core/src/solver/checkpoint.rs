@@ -610,7 +610,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             Some(_) => {
                 let depth = r.u32s("pivot.history_steps", 1, 1)?[0];
                 let flat = r.f64s("pivot.corrections", 2, n)?;
-                PivotHistory::from_columns(flat, depth.min(2) as u8)
+                PivotHistory::from_columns(flat, depth)
             }
             None => PivotHistory::default(),
         };

@@ -129,7 +129,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let explicit = matches!(self.config.mean_stress, MeanStressScheme::Explicit);
         let keep = self.keeps_coefficients();
         let scheme = self.mean_stress_scheme();
-        let warm = self.warm_start();
+        let warm = self.pivot_start() == PivotStart::Extrapolated;
         let w = &mut self.pivot_work;
         if warm {
             w.history.fit(n);
@@ -160,7 +160,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 DisjointSlice::new(&mut w.other[..]),
                 DisjointSlice::new(&mut w.off[..]),
             );
-            let depth = w.history.depth();
             let slots = w.history.slots(warm);
             w.rhs
                 .par_chunks_mut(CHUNK)
@@ -182,7 +181,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         Default::default()
                     };
                     // SAFETY: as above (automaton ranges).
-                    let (last, before) = unsafe { slots.range(base, rhs.len()) };
+                    let mut starts = unsafe { slots.range(base, rhs.len()) };
                     for l in 0..rhs.len() {
                         let a = base + l;
                         let ca = consts[au.material[a] as usize];
@@ -228,12 +227,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             ca.k_d * theta / au.volume[a]
                         } else {
                             // Local predictor, exact for uniform increments: dp_j = dp_i.
-                            let pred = b / (1.0 - diag[l] - off);
-                            if warm {
-                                PivotHistory::start(depth, pred, &mut last[l], &mut before[l])
-                            } else {
-                                pred
-                            }
+                            starts.start(l, b / (1.0 - diag[l] - off))
                         };
                     }
                 });
@@ -281,21 +275,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Where the sweeps of a step start: the configured start for the schemes that
     /// sweep to convergence, the local predictor for the others.
     pub fn pivot_start(&self) -> PivotStart {
-        if self.warm_start() {
-            PivotStart::Extrapolated
-        } else {
-            PivotStart::Local
+        match self.mean_stress_scheme() {
+            MeanStressScheme::Converged { .. } | MeanStressScheme::Chebyshev { .. } => {
+                self.config.pivot_start
+            }
+            _ => PivotStart::Local,
         }
-    }
-
-    /// Whether the sweeps start from the extrapolated corrections of the last steps
-    /// ([`PivotStart::Extrapolated`] with a scheme that sweeps to convergence).
-    fn warm_start(&self) -> bool {
-        self.config.pivot_start == PivotStart::Extrapolated
-            && matches!(
-                self.mean_stress_scheme(),
-                MeanStressScheme::Converged { .. } | MeanStressScheme::Chebyshev { .. }
-            )
     }
 
     /// Diagonal-solved sweeps until the largest change is at most `tol` times the
@@ -339,7 +324,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// recomputes with the same operations).
     fn pivot_rhs(&mut self, warm: bool) {
         let w = &mut self.pivot_work;
-        let depth = w.history.depth();
         let slots = w.history.slots(warm);
         let p = &self.pairs;
         let inc = &self.incidence;
@@ -355,7 +339,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .for_each(|(c, (rhs, next))| {
                 let base = c * CHUNK;
                 // SAFETY: each chunk takes its own automaton range.
-                let (last, before) = unsafe { slots.range(base, rhs.len()) };
+                let mut starts = unsafe { slots.range(base, rhs.len()) };
                 for l in 0..rhs.len() {
                     let a = base + l;
                     let (lo, hi) = (inc.offsets[a] as usize, inc.offsets[a + 1] as usize);
@@ -375,12 +359,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         b += si * (p.dr[k] / pc.compliance);
                     }
                     rhs[l] = b;
-                    let pred = b / (1.0 - diag[a] - off[a]);
-                    next[l] = if warm {
-                        PivotHistory::start(depth, pred, &mut last[l], &mut before[l])
-                    } else {
-                        pred
-                    };
+                    next[l] = starts.start(l, b / (1.0 - diag[a] - off[a]));
                 }
             });
     }

@@ -41,35 +41,16 @@ impl PivotHistory {
         *self = PivotHistory::default();
     }
 
-    /// The per-automaton slots of [`PivotHistory::start`], for the chunks of a parallel
-    /// pass to take their automata's ranges; none unless `on` (then call
-    /// [`PivotHistory::fit`] first).
+    /// The per-automaton slots of the starts, for the chunks of a parallel pass to take
+    /// their automata's ranges; with `on` false the starts are the local predictors
+    /// (with `on`, call [`PivotHistory::fit`] first).
     pub(super) fn slots(&mut self, on: bool) -> Slots<'_> {
         Slots {
             last: DisjointSlice::new(&mut self.last[..]),
             before: DisjointSlice::new(&mut self.before[..]),
+            depth: self.depth,
             on,
         }
-    }
-
-    /// Steps of history held.
-    pub(super) fn depth(&self) -> u8 {
-        self.depth
-    }
-
-    /// The start of an automaton's sweeps from its local predictor `pred` (Pa) and
-    /// its slots `last`, `before` with `depth` steps of history; keeps `pred` for
-    /// [`PivotHistory::finish`].
-    #[inline(always)]
-    pub(super) fn start(depth: u8, pred: Real, last: &mut Real, before: &mut Real) -> Real {
-        let x0 = match depth {
-            0 => pred,
-            1 => pred + *last,
-            _ => pred + (2.0 * *last - *before),
-        };
-        *before = *last;
-        *last = pred;
-        x0
     }
 
     /// After the sweeps: the corrections of this step from the solution `dp` (Pa).
@@ -101,12 +82,12 @@ impl PivotHistory {
     }
 
     /// The history from [`PivotHistory::columns`] (`flat` of two values per
-    /// automaton).
-    pub(super) fn from_columns(flat: &[Real], depth: u8) -> Self {
+    /// automaton; `depth` is clamped to 2).
+    pub(super) fn from_columns(flat: &[Real], depth: u32) -> Self {
         PivotHistory {
             last: flat.iter().step_by(2).copied().collect(),
             before: flat.iter().skip(1).step_by(2).copied().collect(),
-            depth: depth.min(2),
+            depth: depth.min(2) as u8,
         }
     }
 
@@ -120,25 +101,62 @@ impl PivotHistory {
 pub(super) struct Slots<'a> {
     last: DisjointSlice<'a, Real>,
     before: DisjointSlice<'a, Real>,
+    depth: u8,
     on: bool,
 }
 
 impl<'a> Slots<'a> {
-    /// The slots of the automata `base..base + len`, empty when the history is off.
+    /// The starts of the automata `base..base + len`.
     ///
     /// # Safety
     /// Ranges taken during one pass must not overlap.
-    pub(super) unsafe fn range(&self, base: usize, len: usize) -> (&'a mut [Real], &'a mut [Real]) {
+    pub(super) unsafe fn range(&self, base: usize, len: usize) -> Starts<'a> {
+        let (last, before) = if self.on {
+            // SAFETY: disjoint from the other ranges of the pass (the caller's contract).
+            unsafe {
+                (
+                    self.last.range(base, base + len),
+                    self.before.range(base, base + len),
+                )
+            }
+        } else {
+            Default::default()
+        };
+        Starts {
+            last,
+            before,
+            depth: self.depth,
+            on: self.on,
+        }
+    }
+}
+
+/// The starts of the sweeps of a range of automata.
+pub(super) struct Starts<'a> {
+    last: &'a mut [Real],
+    before: &'a mut [Real],
+    depth: u8,
+    on: bool,
+}
+
+impl Starts<'_> {
+    /// The start of the sweeps of automaton `l` of the range from its local predictor
+    /// `pred` (Pa): `pred` itself when the history is off; else extrapolated with the
+    /// history, keeping `pred` for [`PivotHistory::finish`].
+    #[inline(always)]
+    pub(super) fn start(&mut self, l: usize, pred: Real) -> Real {
         if !self.on {
-            return Default::default();
+            return pred;
         }
-        // SAFETY: disjoint from the other ranges of the pass (the caller's contract).
-        unsafe {
-            (
-                self.last.range(base, base + len),
-                self.before.range(base, base + len),
-            )
-        }
+        let (last, before) = (&mut self.last[l], &mut self.before[l]);
+        let x0 = match self.depth {
+            0 => pred,
+            1 => pred + *last,
+            _ => pred + (2.0 * *last - *before),
+        };
+        *before = *last;
+        *last = pred;
+        x0
     }
 }
 
@@ -153,15 +171,15 @@ mod tests {
         // Corrections 1, 3, 5 over three steps (predictors 10, 20, 30).
         let mut starts = Vec::new();
         for (pred, dp) in [(10.0, 11.0), (20.0, 23.0), (30.0, 35.0), (40.0, 47.0)] {
-            let (last, before) = (&mut h.last[0], &mut h.before[0]);
-            starts.push(PivotHistory::start(h.depth, pred, last, before));
+            // SAFETY: the only range of the pass.
+            starts.push(unsafe { h.slots(true).range(0, 1) }.start(0, pred));
             h.finish(&[dp]);
         }
         // No history, then one step (pred + 1), then linear (pred + 2 * 3 - 1, ...).
         assert_eq!(starts, vec![10.0, 21.0, 35.0, 47.0]);
-        assert_eq!(h.depth(), 2);
+        assert_eq!(h.depth, 2);
         let (flat, depth) = h.columns().unwrap();
-        let back = PivotHistory::from_columns(&flat, depth);
+        let back = PivotHistory::from_columns(&flat, depth.into());
         assert_eq!((back.last, back.before, back.depth), (h.last, h.before, 2));
     }
 }
