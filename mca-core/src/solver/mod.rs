@@ -29,6 +29,7 @@ mod par;
 mod pivot_history;
 mod plastic;
 mod plastic_split;
+mod plastic_split_lanes;
 mod prefetch;
 pub mod rigid;
 mod stability;

@@ -13,12 +13,14 @@
 //! chunk of pairs, then over chunks in order, so nothing depends on the thread count.
 
 use super::par::{ordered_sum, CHUNK};
+use super::plastic_split_lanes as lanes;
 use super::update::{couple_increment, normal_increment};
 use super::Solver;
 use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
+use std::ops::{Add, Div, Mul, Sub};
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Re-splits every force-transmitting pair with a side of `M < 1` now or in its
@@ -35,6 +37,27 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
         let (pivot3, next) = (&w.pivot3, &w.next);
         let (dr_all, tau_dl, normal) = (&p.dr, &p.tau_dl, &p.normal);
+        // Four pairs at a time in 3D (`plastic_split_lanes`).
+        let lanes = match (D::ang_xyz(&au.angvel), D::xyz(normal)) {
+            (Some(angvel), Some(normal)) if self.lane_passes => Some(lanes::Shared {
+                ij,
+                active,
+                class,
+                rows,
+                material: &au.material,
+                consts,
+                dpivot: &au.dpivot,
+                angvel,
+                normal,
+                dr: dr_all,
+                tau_dl,
+                next,
+                rf,
+                pivot3,
+                dt,
+            }),
+            _ => None,
+        };
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (
             p.sigma.par_chunks_mut(CHUNK),
@@ -47,7 +70,20 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .map(|(chunk, (sigma, lever, tau, couple))| {
                 let base = chunk * CHUNK;
                 let mut work = 0.0;
-                for l in 0..sigma.len() {
+                let mut done = 0;
+                if let Some(shared) = &lanes {
+                    if let (Some(tau), Some(couple)) = (D::xyz_mut(tau), D::ang_xyz_mut(couple)) {
+                        let mut c = lanes::Chunk {
+                            base,
+                            sigma: &mut *sigma,
+                            lever: &mut *lever,
+                            tau,
+                            couple,
+                        };
+                        done = lanes::run(shared, &mut c, &mut work);
+                    }
+                }
+                for l in done..sigma.len() {
                     let k = base + l;
                     if !active[k] {
                         continue;
@@ -71,13 +107,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let dphi = (au.angvel[j] - au.angvel[i]) * dt;
                     let dm_el = couple_increment::<D>(&normal[k], &dphi, pc.couple_stiffness);
                     // The side laws of the pair for the factors and side pivots `m`, `p3`.
-                    let split = |m, p3| SideLaws {
-                        q: [qi, qj],
-                        two_g: [ci.two_g, cj.two_g],
-                        m,
-                        p3,
-                        dp: [dpi, dpj],
-                    };
+                    let split =
+                        |m, p3| SideLaws::new([qi, qj], [ci.two_g, cj.two_g], m, p3, [dpi, dpj]);
                     let (s_old, lever_old, shear0, couple0) = if mi0 >= 1.0 && mj0 >= 1.0 {
                         // Elastically split values (the elastic update's in the first
                         // re-split of a step): undo the elastic increment.
@@ -126,62 +157,92 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 }
 
+/// The numbers a split is computed in: one pair's, or four pairs' in the lanes of
+/// `plastic_split_lanes` (each lane goes through the same operations in the same order).
+pub(super) trait SplitNum:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    /// The number `x` (in every lane).
+    fn of(x: Real) -> Self;
+}
+
+impl SplitNum for Real {
+    #[inline(always)]
+    fn of(x: Real) -> Real {
+        x
+    }
+}
+
 /// The two side laws of a pair in a split (6.3): side `k` carries
 /// `a_k + b_k x_k` with `a_k = p_3k + M_k (sigma^n + dp_k - p_3k)`, `b_k = 2 G_k M_k`,
 /// over its share `x_k` of the face deformation (m).
-struct SideLaws {
+pub(super) struct SideLaws<T> {
     /// Distances from each centre to the contact point, m.
-    q: [Real; 2],
+    q: [T; 2],
     /// `2 G` of each side, Pa.
-    two_g: [Real; 2],
+    two_g: [T; 2],
     /// Factors `M` of the sides.
-    m: [Real; 2],
+    m: [T; 2],
     /// Side pivots `p_3`, Pa.
-    p3: [Real; 2],
+    p3: [T; 2],
     /// Pivot increments of the sides, already scaled by their coefficients, Pa.
-    dp: [Real; 2],
+    dp: [T; 2],
+    /// The secant side compliances `q_k / b_k`, m/Pa (each law's one division).
+    u: [T; 2],
 }
 
-impl SideLaws {
-    /// `a_k` of each side for the start-of-step normal force `s0` (Pa), Pa.
+impl<T: SplitNum> SideLaws<T> {
+    /// The laws of sides at the distances `q` (m) with `2 G` of `two_g` (Pa), factors
+    /// `m`, side pivots `p3` (Pa) and scaled pivot increments `dp` (Pa).
     #[inline(always)]
-    fn offsets(&self, s0: Real) -> [Real; 2] {
-        [0, 1].map(|k| self.p3[k] + self.m[k] * (s0 + self.dp[k] - self.p3[k]))
+    pub(super) fn new(q: [T; 2], two_g: [T; 2], m: [T; 2], p3: [T; 2], dp: [T; 2]) -> Self {
+        // No closures here: the lanes must inline every operation into their AVX2 code.
+        let u = [q[0] / (two_g[0] * m[0]), q[1] / (two_g[1] * m[1])];
+        SideLaws {
+            q,
+            two_g,
+            m,
+            p3,
+            dp,
+            u,
+        }
     }
 
-    /// The secant side stiffnesses `b_k = 2 G_k M_k`, Pa.
+    /// `a_k` of each side for the start-of-step normal force `s0` (Pa), Pa.
     #[inline(always)]
-    fn stiffness(&self) -> [Real; 2] {
-        [0, 1].map(|k| self.two_g[k] * self.m[k])
+    fn offsets(&self, s0: T) -> [T; 2] {
+        let (p3, m, dp) = (self.p3, self.m, self.dp);
+        [
+            p3[0] + m[0] * (s0 + dp[0] - p3[0]),
+            p3[1] + m[1] * (s0 + dp[1] - p3[1]),
+        ]
     }
 
     /// The series secant compliance `q_i / b_i + q_j / b_j`, m/Pa.
     #[inline(always)]
-    fn soft(&self) -> Real {
-        let [bi, bj] = self.stiffness();
-        self.q[0] / bi + self.q[1] / bj
+    pub(super) fn soft(&self) -> T {
+        self.u[0] + self.u[1]
     }
 
     /// The shared normal force (Pa) of the split for the start-of-step force `s0` (Pa)
     /// and the distance increment `dr` (m).
     #[inline(always)]
-    fn force(&self, s0: Real, dr: Real) -> Real {
+    pub(super) fn force(&self, s0: T, dr: T) -> T {
         let [ai, aj] = self.offsets(s0);
-        let [bi, bj] = self.stiffness();
-        (dr + ai * self.q[0] / bi + aj * self.q[1] / bj) / self.soft()
+        (dr + ai * self.u[0] + aj * self.u[1]) / self.soft()
     }
 
     /// The start-of-step force (Pa) of which [`SideLaws::force`] is `s` (Pa) for the
     /// distance increment `dr` (m): the force is affine in `s0`, with slope
     /// `(q_i / 2G_i + q_j / 2G_j) / soft`.
     #[inline(always)]
-    fn start_force(&self, s: Real, dr: Real) -> Real {
+    pub(super) fn start_force(&self, s: T, dr: T) -> T {
         let [qi, qj] = self.q;
         let (ei, ej) = (qi / self.two_g[0], qj / self.two_g[1]);
-        let [bi, bj] = self.stiffness();
+        let one = T::of(1.0);
         let free = dr
-            + qi * self.p3[0] * (1.0 - self.m[0]) / bi
-            + qj * self.p3[1] * (1.0 - self.m[1]) / bj
+            + self.p3[0] * (one - self.m[0]) * self.u[0]
+            + self.p3[1] * (one - self.m[1]) * self.u[1]
             + ei * self.dp[0]
             + ej * self.dp[1];
         (s * self.soft() - free) / (ei + ej)
@@ -190,9 +251,9 @@ impl SideLaws {
     /// The change of the lever arm of `i` (m) when the force goes from the start-of-step
     /// `s0` to `s` (Pa): side `i`'s share `q_i (s - a_i) / b_i` of the face deformation.
     #[inline(always)]
-    fn lever_shift(&self, s0: Real, s: Real) -> Real {
+    pub(super) fn lever_shift(&self, s0: T, s: T) -> T {
         let [ai, _] = self.offsets(s0);
-        self.q[0] * (s - ai) / self.stiffness()[0]
+        (s - ai) * self.u[0]
     }
 }
 
@@ -216,7 +277,7 @@ mod tests {
             s0 in -5e8..5e8 as Real,
             dr in -1e-7..1e-7 as Real,
         ) {
-            let laws = SideLaws { q, two_g, m, p3, dp };
+            let laws = SideLaws::new(q, two_g, m, p3, dp);
             let s = laws.force(s0, dr);
             let back = laws.start_force(s, dr);
             let scale = s0.abs() + s.abs() + p3[0].abs() + p3[1].abs();
@@ -224,19 +285,19 @@ mod tests {
                 (back - s0).abs() <= 1e-12 * scale,
                 "s0 {s0:e} -> s {s:e} -> {back:e}"
             );
-            let elastic = SideLaws { m: [1.0; 2], ..laws };
+            let elastic = SideLaws::new(q, two_g, [1.0; 2], p3, dp);
             let c = q[0] / two_g[0] + q[1] / two_g[1];
             let w = (q[0] / two_g[0]) / c;
             let s_el = s0 + dr / c + w * dp[0] + (1.0 - w) * dp[1];
             prop_assert!((elastic.force(s0, dr) - s_el).abs() <= 1e-12 * (scale + s_el.abs()));
             // The two sides' shares of the face deformation add up to `dr`.
-            let flipped = SideLaws {
-                q: [q[1], q[0]],
-                two_g: [two_g[1], two_g[0]],
-                m: [m[1], m[0]],
-                p3: [p3[1], p3[0]],
-                dp: [dp[1], dp[0]],
-            };
+            let flipped = SideLaws::new(
+                [q[1], q[0]],
+                [two_g[1], two_g[0]],
+                [m[1], m[0]],
+                [p3[1], p3[0]],
+                [dp[1], dp[0]],
+            );
             let shares = laws.lever_shift(s0, s) + flipped.lever_shift(s0, s);
             prop_assert!((shares - dr).abs() <= 1e-9 * dr.abs().max(1e-15), "{shares:e} vs {dr:e}");
         }

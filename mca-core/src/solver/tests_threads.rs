@@ -216,10 +216,10 @@ fn assert_same_bits<D: Dim, S: SwitchingCriterion<D>>(
     assert_eq!(a.energy, b.energy, "energy, {case}");
 }
 
-/// The pair kinematics and the normal update four pairs at a time (AVX2, where the
-/// processor has it) give the same bits as the one-pair loops: forces, shear, couples,
-/// normals, distances, plastic states and motion, elastic and yielding, with a chunk
-/// tail that is not a multiple of four.
+/// The pair kinematics, the normal update and the plastic re-split four pairs at a time
+/// (AVX2, where the processor has it) give the same bits as the one-pair loops: forces,
+/// shear, couples, normals, distances, plastic states and motion, elastic and yielding,
+/// with a chunk tail that is not a multiple of four.
 #[test]
 fn pair_passes_in_lanes_are_bit_identical() {
     for (n, plastic) in [(18, false), (18, true), (7, true)] {
@@ -227,6 +227,9 @@ fn pair_passes_in_lanes_are_bit_identical() {
         let b = stepped_lanes(n, 1, plastic, Never, false, MeanStressScheme::default());
         let yielded = a.automata.state.iter().filter(|&&x| x > 0.0).count();
         assert_eq!(plastic, yielded > 0, "{yielded} yielded");
+        // Re-splits from the elastic update's values and from a re-split's.
+        let passes = a.timers.max_plastic_passes;
+        assert!(!plastic || passes >= 2, "{passes} corrector passes at most");
         assert!(a.pairs.len() % 4 != 0 || n == 18, "{} pairs", a.pairs.len());
         assert!(a.pairs.tau.iter().any(|t| t.norm() > 0.0));
         assert!(a.pairs.couple.iter().any(|t| t.norm() > 0.0));
@@ -279,6 +282,9 @@ fn pair_passes_in_lanes_are_bit_identical_in_2d() {
         let c = stepped_2d(40, 30, 2, plastic, true);
         let yielded = a.automata.state.iter().filter(|&&x| x > 0.0).count();
         assert_eq!(plastic, yielded > 0, "{yielded} yielded");
+        // Re-splits from the elastic update's values and from a re-split's.
+        let passes = a.timers.max_plastic_passes;
+        assert!(!plastic || passes >= 2, "{passes} corrector passes at most");
         assert!(a.pairs.len() > CHUNK && (a.pairs.len() % CHUNK) % 4 != 0);
         assert!(a.pairs.tau.iter().any(|t| t.norm() > 0.0));
         assert!(a.pairs.couple.iter().any(|&m| m != 0.0));

@@ -1,0 +1,187 @@
+//! The re-split of [`super::plastic_split`] for 3D scenes, four pairs at a time.
+//!
+//! As in `kinematics_lanes`: each value goes through the same floating-point operations,
+//! in the same order, as in the one-pair loop (the side laws are the same generic code,
+//! [`SideLaws`]), so the results are the same bit for bit (tested). A lane computes both
+//! starts of the one-pair loop (the elastic update's and a re-split's) and keeps the one
+//! that loop takes. Two-dimensional scenes, processors without AVX2 and other
+//! architectures use the one-pair loop.
+
+use super::pair_class::PairConstants;
+use crate::material::SplitConstants;
+use crate::math::Real;
+
+/// Read-only inputs of the pass.
+pub(super) struct Shared<'a> {
+    /// Automata of each pair.
+    pub ij: &'a [[u32; 2]],
+    /// Whether each pair transmits force.
+    pub active: &'a [bool],
+    /// Constants class of each pair.
+    pub class: &'a [u32],
+    /// Constants of each class.
+    pub rows: &'a [PairConstants],
+    /// Material of each automaton.
+    pub material: &'a [u16],
+    /// Split constants of each material.
+    pub consts: &'a [SplitConstants],
+    /// Pivot increment of each automaton, Pa.
+    pub dpivot: &'a [Real],
+    /// Spin of each automaton (mid-step), rad/s.
+    pub angvel: &'a [[Real; 3]],
+    /// Unit normal of each pair.
+    pub normal: &'a [[Real; 3]],
+    /// Distance increment of each pair, m.
+    pub dr: &'a [Real],
+    /// `tau . dl` of each pair's elastic shear update, Pa m.
+    pub tau_dl: &'a [Real],
+    /// Factor `M` and side pivot `p_3` (Pa) of each automaton for this re-split.
+    pub next: &'a [(Real, Real)],
+    /// Factor `M` of each automaton in the pairs' current split.
+    pub rf: &'a [Real],
+    /// Side pivot `p_3` of each automaton in the pairs' current split, Pa.
+    pub pivot3: &'a [Real],
+    /// Time step, s.
+    pub dt: Real,
+}
+
+/// The pair values a chunk re-splits, from its first pair `base`.
+pub(super) struct Chunk<'a> {
+    /// Index of the chunk's first pair.
+    pub base: usize,
+    /// Normal specific forces, Pa.
+    pub sigma: &'a mut [Real],
+    /// Lever arms of side `i`, m.
+    pub lever: &'a mut [Real],
+    /// Shear specific forces, Pa.
+    pub tau: &'a mut [[Real; 3]],
+    /// Couples on `i`, N m.
+    pub couple: &'a mut [[Real; 3]],
+}
+
+/// Re-splits the pairs to re-split among the leading multiple of four pairs of the chunk,
+/// adding the change of their work to `work` in pair order; returns how many pairs it
+/// covered (the caller does the rest).
+pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if super::lanes::has_avx2() {
+        // SAFETY: the processor has AVX2.
+        return unsafe { avx2::run(s, c, work) };
+    }
+    let _ = (s, c, work);
+    0
+}
+
+/// The AVX2 kernel.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::super::lanes::{pair_ends, Mask, F, V, W};
+    use super::super::plastic_split::SideLaws;
+    use super::{Chunk, Shared};
+    use crate::material::SplitConstants;
+    use crate::math::Real;
+    use crate::solver::pair_class::PairConstants;
+    use std::array::from_fn;
+
+    /// The groups of four pairs, with AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
+        let n = c.sigma.len() / W * W;
+        for g in (0..n).step_by(W) {
+            group(s, c, g, work);
+        }
+        n
+    }
+
+    /// The four pairs `g..g + 4` of the chunk, as the one-pair loop of
+    /// `Solver::resplit_pairs`.
+    #[inline(always)]
+    fn group(s: &Shared, c: &mut Chunk, g: usize, work: &mut Real) {
+        let k0 = c.base + g;
+        let (i, j) = pair_ends(s.ij, k0);
+        let (next_i, next_j) = (i.map(|a| s.next[a]), j.map(|a| s.next[a]));
+        let (mi, mj) = (next_i.map(|x| x.0), next_j.map(|x| x.0));
+        let (mi0, mj0) = (i.map(|a| s.rf[a]), j.map(|a| s.rf[a]));
+        let on: [bool; W] = from_fn(|l| {
+            s.active[k0 + l] && !(mi[l] >= 1.0 && mj[l] >= 1.0 && mi0[l] >= 1.0 && mj0[l] >= 1.0)
+        });
+        if !on.contains(&true) {
+            return;
+        }
+        let ci: [&SplitConstants; W] = i.map(|a| &s.consts[s.material[a] as usize]);
+        let cj: [&SplitConstants; W] = j.map(|a| &s.consts[s.material[a] as usize]);
+        let pc: [&PairConstants; W] = from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
+        let q = [F::new(pc.map(|p| p.q0[0])), F::new(pc.map(|p| p.q0[1]))];
+        let two_g = [F::new(ci.map(|x| x.two_g)), F::new(cj.map(|x| x.two_g))];
+        let dpi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| s.dpivot[a]));
+        let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| s.dpivot[a]));
+        let dr = F::new(from_fn(|l| s.dr[k0 + l]));
+        let dphi = (V::gather(s.angvel, j) - V::gather(s.angvel, i)) * F::splat(s.dt);
+        // `update::couple_increment`.
+        let n = V::load(&s.normal[k0..]);
+        let twist = n * dphi.dot(n);
+        let kb = F::new(pc.map(|p| p.couple_stiffness[0]));
+        let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
+        let dm_el = (dphi - twist) * kb + twist * kt;
+        let sigma = F::new(from_fn(|l| c.sigma[g + l]));
+        let lever = F::new(from_fn(|l| c.lever[g + l]));
+        let compliance = F::new(pc.map(|p| p.compliance));
+        // The start from the elastic update's values (`update::normal_increment`)...
+        let w = F::new(pc.map(|p| p.weight));
+        let ds_el = dr / compliance + w * dpi + (F::splat(1.0) - w) * dpj;
+        let s_old_el = sigma - ds_el;
+        let lever_old_el = lever - q[0] * (ds_el - dpi) / two_g[0];
+        // ... and from a re-split's; each lane keeps the one of its pair.
+        let m0 = [F::new(mi0), F::new(mj0)];
+        let p30 = [
+            F::new(i.map(|a| s.pivot3[a])),
+            F::new(j.map(|a| s.pivot3[a])),
+        ];
+        let split0 = SideLaws::new(q, two_g, m0, p30, [dpi, dpj]);
+        let s_old_re = split0.start_force(sigma, dr);
+        let lever_old_re = lever - split0.lever_shift(s_old_re, sigma);
+        let elastic = Mask::from_bools(from_fn(|l| mi0[l] >= 1.0 && mj0[l] >= 1.0));
+        let one = F::splat(1.0);
+        let s_old = s_old_re.or(elastic, s_old_el);
+        let lever_old = lever_old_re.or(elastic, lever_old_el);
+        let shear0 = (compliance / split0.soft()).or(elastic, one);
+        let couple0 = (F::splat(0.5) * (m0[0] + m0[1])).or(elastic, one);
+        let m = [F::new(mi), F::new(mj)];
+        let p3 = [F::new(next_i.map(|x| x.1)), F::new(next_j.map(|x| x.1))];
+        let laws = SideLaws::new(q, two_g, m, p3, [dpi, dpj]);
+        let soft = laws.soft();
+        let s_new = laws.force(s_old, dr);
+        let shear_factor = compliance / soft;
+        let couple_factor = F::splat(0.5) * (m[0] + m[1]);
+        let tau = V::load(&c.tau[g..]);
+        let couple = V::load(&c.couple[g..]);
+        let t_new = tau * (shear_factor / shear0);
+        let m_new = couple + dm_el * (couple_factor - couple0);
+        let lever_new = lever_old + laws.lever_shift(s_old, s_new);
+        let area = F::new(pc.map(|p| p.area));
+        let tau_dl = F::new(from_fn(|l| s.tau_dl[k0 + l]));
+        let half = F::splat(0.5);
+        let pair_work = area
+            * (half * (s_new - sigma) * dr + (shear_factor - shear0) * tau_dl * half)
+            + (m_new - couple).dot(dphi) * half;
+        let (s_new, lever_new, pair_work) = (s_new.lanes(), lever_new.lanes(), pair_work.lanes());
+        for l in 0..W {
+            if on[l] {
+                c.sigma[g + l] = s_new[l];
+                c.lever[g + l] = lever_new[l];
+                *work += pair_work[l];
+            }
+        }
+        let on = Mask::from_bools(on);
+        tau.or(on, t_new).store(&mut c.tau[g..]);
+        couple.or(on, m_new).store(&mut c.couple[g..]);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl super::plastic_split::SplitNum for super::lanes::F {
+    #[inline(always)]
+    fn of(x: Real) -> Self {
+        super::lanes::F::splat(x)
+    }
+}
