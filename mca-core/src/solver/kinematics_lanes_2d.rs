@@ -17,13 +17,7 @@ pub(super) type Chunk2<'a> = Chunk<'a, [Real; 2], Real>;
 /// Updates the leading multiple of four pairs of the chunk, adding their pair work to
 /// `work` in pair order; returns how many pairs it updated (the caller does the rest).
 pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if super::lanes::has_avx2() {
-        // SAFETY: the processor has AVX2.
-        return unsafe { avx2::run(s, c, work) };
-    }
-    let _ = (s, c, work);
-    0
+    super::avx2_kernel::avx2_kernel!(avx2::run; s, c, work)
 }
 
 /// The AVX2 kernel.

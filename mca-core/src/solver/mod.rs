@@ -10,6 +10,7 @@
 //! boundary conditions, half kick. Scenes that can make new contacts first update the
 //! contact list ([`NewContacts`]).
 
+mod avx2_kernel;
 mod boundary;
 mod checkpoint;
 mod config;

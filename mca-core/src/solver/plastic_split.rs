@@ -15,6 +15,7 @@
 use super::par::{ordered_sum, CHUNK};
 use super::plastic_split_lanes as lanes;
 use super::update::{couple_increment, normal_increment};
+use super::update_lanes::Shared as UpdateInputs;
 use super::Solver;
 use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
@@ -40,16 +41,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         // Four pairs at a time in 3D (`plastic_split_lanes`).
         let lanes = match (D::ang_xyz(&au.angvel), D::xyz(normal)) {
             (Some(angvel), Some(normal)) if self.lane_passes => Some(lanes::Shared {
-                ij,
-                active,
-                class,
-                rows,
-                material: &au.material,
-                consts,
-                dpivot: &au.dpivot,
+                update: UpdateInputs {
+                    ij,
+                    active,
+                    class,
+                    rows,
+                    material: &au.material,
+                    consts,
+                    dpivot: &au.dpivot,
+                    dr: dr_all,
+                },
                 angvel,
                 normal,
-                dr: dr_all,
                 tau_dl,
                 next,
                 rf,

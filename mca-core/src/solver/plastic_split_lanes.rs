@@ -7,32 +7,18 @@
 //! that loop takes. Two-dimensional scenes, processors without AVX2 and other
 //! architectures use the one-pair loop.
 
-use super::pair_class::PairConstants;
-use crate::material::SplitConstants;
+use super::update_lanes::Shared as UpdateInputs;
 use crate::math::Real;
 
 /// Read-only inputs of the pass.
 pub(super) struct Shared<'a> {
-    /// Automata of each pair.
-    pub ij: &'a [[u32; 2]],
-    /// Whether each pair transmits force.
-    pub active: &'a [bool],
-    /// Constants class of each pair.
-    pub class: &'a [u32],
-    /// Constants of each class.
-    pub rows: &'a [PairConstants],
-    /// Material of each automaton.
-    pub material: &'a [u16],
-    /// Split constants of each material.
-    pub consts: &'a [SplitConstants],
-    /// Pivot increment of each automaton, Pa.
-    pub dpivot: &'a [Real],
+    /// The pair and automaton inputs of the normal update (the elastic start of a
+    /// re-split undoes it).
+    pub update: UpdateInputs<'a>,
     /// Spin of each automaton (mid-step), rad/s.
     pub angvel: &'a [[Real; 3]],
     /// Unit normal of each pair.
     pub normal: &'a [[Real; 3]],
-    /// Distance increment of each pair, m.
-    pub dr: &'a [Real],
     /// `tau . dl` of each pair's elastic shear update, Pa m.
     pub tau_dl: &'a [Real],
     /// Factor `M` and side pivot `p_3` (Pa) of each automaton for this re-split.
@@ -63,13 +49,7 @@ pub(super) struct Chunk<'a> {
 /// adding the change of their work to `work` in pair order; returns how many pairs it
 /// covered (the caller does the rest).
 pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if super::lanes::has_avx2() {
-        // SAFETY: the processor has AVX2.
-        return unsafe { avx2::run(s, c, work) };
-    }
-    let _ = (s, c, work);
-    0
+    super::avx2_kernel::avx2_kernel!(avx2::run; s, c, work)
 }
 
 /// The AVX2 kernel.
@@ -97,25 +77,26 @@ mod avx2 {
     /// `Solver::resplit_pairs`.
     #[inline(always)]
     fn group(s: &Shared, c: &mut Chunk, g: usize, work: &mut Real) {
+        let u = &s.update;
         let k0 = c.base + g;
-        let (i, j) = pair_ends(s.ij, k0);
+        let (i, j) = pair_ends(u.ij, k0);
         let (next_i, next_j) = (i.map(|a| s.next[a]), j.map(|a| s.next[a]));
         let (mi, mj) = (next_i.map(|x| x.0), next_j.map(|x| x.0));
         let (mi0, mj0) = (i.map(|a| s.rf[a]), j.map(|a| s.rf[a]));
         let on: [bool; W] = from_fn(|l| {
-            s.active[k0 + l] && !(mi[l] >= 1.0 && mj[l] >= 1.0 && mi0[l] >= 1.0 && mj0[l] >= 1.0)
+            u.active[k0 + l] && !(mi[l] >= 1.0 && mj[l] >= 1.0 && mi0[l] >= 1.0 && mj0[l] >= 1.0)
         });
         if !on.contains(&true) {
             return;
         }
-        let ci: [&SplitConstants; W] = i.map(|a| &s.consts[s.material[a] as usize]);
-        let cj: [&SplitConstants; W] = j.map(|a| &s.consts[s.material[a] as usize]);
-        let pc: [&PairConstants; W] = from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
+        let ci: [&SplitConstants; W] = i.map(|a| &u.consts[u.material[a] as usize]);
+        let cj: [&SplitConstants; W] = j.map(|a| &u.consts[u.material[a] as usize]);
+        let pc: [&PairConstants; W] = from_fn(|l| &u.rows[u.class[k0 + l] as usize]);
         let q = [F::new(pc.map(|p| p.q0[0])), F::new(pc.map(|p| p.q0[1]))];
         let two_g = [F::new(ci.map(|x| x.two_g)), F::new(cj.map(|x| x.two_g))];
-        let dpi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| s.dpivot[a]));
-        let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| s.dpivot[a]));
-        let dr = F::new(from_fn(|l| s.dr[k0 + l]));
+        let dpi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| u.dpivot[a]));
+        let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| u.dpivot[a]));
+        let dr = F::new(from_fn(|l| u.dr[k0 + l]));
         let dphi = (V::gather(s.angvel, j) - V::gather(s.angvel, i)) * F::splat(s.dt);
         // `update::couple_increment`.
         let n = V::load(&s.normal[k0..]);

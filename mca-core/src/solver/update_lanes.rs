@@ -41,13 +41,7 @@ pub(super) fn run(
     lever: &mut [Real],
     work: &mut Real,
 ) -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if super::lanes::has_avx2() {
-        // SAFETY: the processor has AVX2.
-        return unsafe { avx2::run(s, base, sigma, lever, work) };
-    }
-    let _ = (s, base, sigma, lever, work);
-    0
+    super::avx2_kernel::avx2_kernel!(avx2::run; s, base, sigma, lever, work)
 }
 
 /// The AVX2 kernel.
