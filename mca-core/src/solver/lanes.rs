@@ -105,6 +105,13 @@ impl F {
     }
 }
 
+impl super::pair_num::PairNum for F {
+    #[inline(always)]
+    fn of(x: Real) -> F {
+        F::splat(x)
+    }
+}
+
 impl Neg for F {
     type Output = F;
     /// The sign flip of scalar negation.
@@ -315,6 +322,15 @@ impl V2 {
             _mm256_storeu_pd(p.add(4), _mm256_permute2f128_pd(a, b, 0x31));
         }
     }
+}
+
+/// The elastic couple increments of four pairs in 3D, N m (`update::couple_increment`):
+/// bending stiffness `kb` across the unit normal `n`, torsion stiffness `kt` on the
+/// twist about it, for the relative rotations `dphi`, rad.
+#[inline(always)]
+pub(super) fn couple_increment(n: V, dphi: V, kb: F, kt: F) -> V {
+    let twist = n * dphi.dot(n);
+    (dphi - twist) * kb + twist * kt
 }
 
 /// The automata `i` and `j` of the four pairs `k0..k0 + 4` of `ij`.

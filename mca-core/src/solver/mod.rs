@@ -26,6 +26,7 @@ mod lanes;
 mod mean_stress;
 mod memory;
 mod pair_class;
+mod pair_num;
 mod par;
 mod pivot_history;
 mod plastic;

@@ -12,16 +12,16 @@
 //! the start-of-step force). Runs in parallel over pairs; the work is summed per fixed
 //! chunk of pairs, then over chunks in order, so nothing depends on the thread count.
 
+use super::pair_num::PairNum;
 use super::par::{ordered_sum, CHUNK};
 use super::plastic_split_lanes as lanes;
 use super::update::{couple_increment, normal_increment};
 use super::update_lanes::Shared as UpdateInputs;
 use super::Solver;
-use crate::math::{Dim, Real, VectorSpace};
+use crate::math::{Dim, VectorSpace};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
-use std::ops::{Add, Div, Mul, Sub};
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Re-splits every force-transmitting pair with a side of `M < 1` now or in its
@@ -160,22 +160,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     }
 }
 
-/// The numbers a split is computed in: one pair's, or four pairs' in the lanes of
-/// `plastic_split_lanes` (each lane goes through the same operations in the same order).
-pub(super) trait SplitNum:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
-{
-    /// The number `x` (in every lane).
-    fn of(x: Real) -> Self;
-}
-
-impl SplitNum for Real {
-    #[inline(always)]
-    fn of(x: Real) -> Real {
-        x
-    }
-}
-
 /// The two side laws of a pair in a split (6.3): side `k` carries
 /// `a_k + b_k x_k` with `a_k = p_3k + M_k (sigma^n + dp_k - p_3k)`, `b_k = 2 G_k M_k`,
 /// over its share `x_k` of the face deformation (m).
@@ -194,7 +178,7 @@ pub(super) struct SideLaws<T> {
     u: [T; 2],
 }
 
-impl<T: SplitNum> SideLaws<T> {
+impl<T: PairNum> SideLaws<T> {
     /// The laws of sides at the distances `q` (m) with `2 G` of `two_g` (Pa), factors
     /// `m`, side pivots `p3` (Pa) and scaled pivot increments `dp` (Pa).
     #[inline(always)]

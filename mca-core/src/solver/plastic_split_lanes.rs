@@ -55,8 +55,9 @@ pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, Mask, F, V, W};
+    use super::super::lanes::{couple_increment, pair_ends, Mask, F, V, W};
     use super::super::plastic_split::SideLaws;
+    use super::super::update::normal_increment;
     use super::{Chunk, Shared};
     use crate::material::SplitConstants;
     use crate::math::Real;
@@ -98,18 +99,15 @@ mod avx2 {
         let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| u.dpivot[a]));
         let dr = F::new(from_fn(|l| u.dr[k0 + l]));
         let dphi = (V::gather(s.angvel, j) - V::gather(s.angvel, i)) * F::splat(s.dt);
-        // `update::couple_increment`.
-        let n = V::load(&s.normal[k0..]);
-        let twist = n * dphi.dot(n);
         let kb = F::new(pc.map(|p| p.couple_stiffness[0]));
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
-        let dm_el = (dphi - twist) * kb + twist * kt;
+        let dm_el = couple_increment(V::load(&s.normal[k0..]), dphi, kb, kt);
         let sigma = F::new(from_fn(|l| c.sigma[g + l]));
         let lever = F::new(from_fn(|l| c.lever[g + l]));
         let compliance = F::new(pc.map(|p| p.compliance));
         // The start from the elastic update's values (`update::normal_increment`)...
         let w = F::new(pc.map(|p| p.weight));
-        let ds_el = dr / compliance + w * dpi + (F::splat(1.0) - w) * dpj;
+        let ds_el = normal_increment(dr, compliance, w, dpi, dpj);
         let s_old_el = sigma - ds_el;
         let lever_old_el = lever - q[0] * (ds_el - dpi) / two_g[0];
         // ... and from a re-split's; each lane keeps the one of its pair.
@@ -156,13 +154,5 @@ mod avx2 {
         let on = Mask::from_bools(on);
         tau.or(on, t_new).store(&mut c.tau[g..]);
         couple.or(on, m_new).store(&mut c.couple[g..]);
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-impl super::plastic_split::SplitNum for super::lanes::F {
-    #[inline(always)]
-    fn of(x: Real) -> Self {
-        super::lanes::F::splat(x)
     }
 }

@@ -3,6 +3,7 @@
 //! shear and couple increments (3.5, 7.2) are added with the kinematics. Runs in parallel
 //! over pairs; the work is summed per fixed chunk, then over chunks in order.
 
+use super::pair_num::PairNum;
 use super::par::{ordered_sum, CHUNK};
 use super::update_lanes as lanes;
 use super::Solver;
@@ -81,8 +82,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 /// increments `dpi`, `dpj` (Pa, already scaled by each side's coefficient) weighted by
 /// the series weights `w`, `1 - w`. The plastic corrector undoes exactly this.
 #[inline(always)]
-pub(super) fn normal_increment(dr: Real, c: Real, w: Real, dpi: Real, dpj: Real) -> Real {
-    dr / c + w * dpi + (1.0 - w) * dpj
+pub(super) fn normal_increment<T: PairNum>(dr: T, c: T, w: T, dpi: T, dpj: T) -> T {
+    dr / c + w * dpi + (T::of(1.0) - w) * dpj
 }
 
 /// Elastic increment of a pair's couple, N m (formulation 7.2): bending stiffness `kb`

@@ -48,6 +48,7 @@ pub(super) fn run(
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::super::lanes::{pair_ends, F, W};
+    use super::super::update::normal_increment;
     use super::Shared;
     use crate::material::SplitConstants;
     use crate::math::Real;
@@ -78,8 +79,7 @@ mod avx2 {
             let pi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| s.dpivot[a]));
             let pj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| s.dpivot[a]));
             let w = F::new(pc.map(|p| p.weight));
-            // `update::normal_increment`.
-            let ds = dr / F::new(pc.map(|p| p.compliance)) + w * pi + (F::splat(1.0) - w) * pj;
+            let ds = normal_increment(dr, F::new(pc.map(|p| p.compliance)), w, pi, pj);
             let s_old = F::new(from_fn(|l| sigma[g + l]));
             let s_new = s_old + ds;
             let lever_new = F::new(from_fn(|l| lever[g + l]))
