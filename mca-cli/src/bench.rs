@@ -309,12 +309,20 @@ fn specs(quick: bool, threads: &[usize]) -> Vec<Spec> {
             threads: 1,
         });
     }
-    for &model in &[Model::Elastic, Model::Plastic] {
+    // 2D: the elastic block of the 3D comparison, and plastic blocks small enough to
+    // yield within the run, as in 3D.
+    let runs_2d = [
+        (Model::Elastic, 100_000),
+        (Model::Plastic, 1_000),
+        (Model::Plastic, 10_000),
+        (Model::Plastic, 100_000),
+    ];
+    for (model, target) in runs_2d {
         for &t in threads {
             v.push(Spec {
                 model,
                 dim: 2,
-                target: 100_000,
+                target,
                 threads: t,
             });
         }

@@ -23,7 +23,7 @@ pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, Mask, F, V2, W};
+    use super::super::lanes::{pair_ends, CoupleLane, Mask, F, V2, W};
     use super::{Chunk2, Shared2};
     use crate::math::Real;
     use crate::solver::kinematics::close_gap;
@@ -99,8 +99,7 @@ mod avx2 {
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
         let area = F::new(pc.map(|p| p.area));
         let t_new = tau + dl * (F::splat(1.0) / compliance);
-        let twist = F::splat(0.0);
-        let m_new = couple + ((dphi - twist) * kb + twist * kt);
+        let m_new = couple + F::couple_increment(n, dphi, kb, kt);
         let half = F::splat(0.5);
         let pair_work = area * ((tau + t_new).dot(dl) * half) + (couple + m_new) * dphi * half;
         let on: [bool; W] = from_fn(|l| c.active[g + l]);

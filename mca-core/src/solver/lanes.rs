@@ -333,6 +333,106 @@ pub(super) fn couple_increment(n: V, dphi: V, kb: F, kt: F) -> V {
     (dphi - twist) * kb + twist * kt
 }
 
+/// The quantity of each of the four pairs that one element of a pair array holds (a
+/// 3-vector, a 2-vector or a number), so that a kernel is written once for 3D and 2D.
+pub(super) trait Lane:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<F, Output = Self>
+{
+    /// One element of the arrays: `[x, y, z]`, `[x, y]` or a number.
+    type Elem: Copy;
+    /// The elements `at[0..W]`.
+    fn load(at: &[Self::Elem]) -> Self;
+    /// Writes the four to `at[0..W]`.
+    fn store(self, at: &mut [Self::Elem]);
+    /// The elements `at[idx[l]]`.
+    fn gather(at: &[Self::Elem], idx: [usize; W]) -> Self;
+    /// The dot product (the product of numbers), summed as nalgebra sums it.
+    fn dot(self, o: Self) -> F;
+    /// `a` where `m`, else `self`.
+    fn or(self, m: Mask, a: Self) -> Self;
+}
+
+/// Implements [`Lane`] with the type's own methods.
+macro_rules! lane_by_methods {
+    ($v:ident, $elem:ty) => {
+        impl Lane for $v {
+            type Elem = $elem;
+            #[inline(always)]
+            fn load(at: &[$elem]) -> $v {
+                $v::load(at)
+            }
+            #[inline(always)]
+            fn store(self, at: &mut [$elem]) {
+                $v::store(self, at)
+            }
+            #[inline(always)]
+            fn gather(at: &[$elem], idx: [usize; W]) -> $v {
+                $v::gather(at, idx)
+            }
+            #[inline(always)]
+            fn dot(self, o: $v) -> F {
+                $v::dot(self, o)
+            }
+            #[inline(always)]
+            fn or(self, m: Mask, a: $v) -> $v {
+                $v::or(self, m, a)
+            }
+        }
+    };
+}
+lane_by_methods!(V, [Real; 3]);
+lane_by_methods!(V2, [Real; 2]);
+
+impl Lane for F {
+    type Elem = Real;
+    #[inline(always)]
+    fn load(at: &[Real]) -> F {
+        let at = &at[..W];
+        F::new([at[0], at[1], at[2], at[3]])
+    }
+    #[inline(always)]
+    fn store(self, at: &mut [Real]) {
+        at[..W].copy_from_slice(&self.lanes());
+    }
+    #[inline(always)]
+    fn gather(at: &[Real], idx: [usize; W]) -> F {
+        F::new(idx.map(|i| at[i]))
+    }
+    #[inline(always)]
+    fn dot(self, o: F) -> F {
+        self * o
+    }
+    #[inline(always)]
+    fn or(self, m: Mask, a: F) -> F {
+        F::or(self, m, a)
+    }
+}
+
+/// The angular quantities of a dimension (`V` in 3D, the number about `z` in 2D) with
+/// the elastic couple increment of four pairs of unit normals `N`, N m
+/// (`update::couple_increment`).
+pub(super) trait CoupleLane<N>: Lane {
+    /// Bending stiffness `kb` across `n`, torsion stiffness `kt` on the twist about it,
+    /// for the relative rotations `dphi`, rad.
+    fn couple_increment(n: N, dphi: Self, kb: F, kt: F) -> Self;
+}
+
+impl CoupleLane<V> for V {
+    #[inline(always)]
+    fn couple_increment(n: V, dphi: V, kb: F, kt: F) -> V {
+        couple_increment(n, dphi, kb, kt)
+    }
+}
+
+impl CoupleLane<V2> for F {
+    /// With `D2`'s zero twist: a rotation about `z` is all bending.
+    #[inline(always)]
+    fn couple_increment(_n: V2, dphi: F, kb: F, kt: F) -> F {
+        let twist = F::splat(0.0);
+        (dphi - twist) * kb + twist * kt
+    }
+}
+
 /// The automata `i` and `j` of the four pairs `k0..k0 + 4` of `ij`.
 #[inline(always)]
 pub(super) fn pair_ends(ij: &[[u32; 2]], k0: usize) -> ([usize; W], [usize; W]) {

@@ -15,9 +15,9 @@
 //! and the diagonal are the same every step: the first step stores them and each
 //! further step only gathers the right-hand side, with `a_ij` recomputed from the pair
 //! constants (the same operations as the first step, so the same values). Such kept
-//! coefficients are stored as their distinct values and a 16-bit index per entry
-//! (`CoefTable`; a lattice block has a handful of distinct values), 6 bytes an entry
-//! with the neighbour index instead of 12.
+//! coefficients are stored as their distinct values, with an index into them packed into
+//! the spare top bits of each entry's neighbour index (`CoefTable`; a lattice block has a
+//! handful of distinct values): 4 bytes an entry instead of 12.
 
 use super::config::{MeanStressScheme, PivotStart};
 use super::par::{DisjointSlice, CHUNK};
@@ -41,11 +41,11 @@ pub(super) struct PivotWork {
     /// Off-diagonal coefficient `a_ij w_j c_j` per incidence entry (0 for pairs that
     /// transmit no force); empty while `table` holds them.
     coef: Vec<Real>,
-    /// The coefficients kept between steps, as distinct values and a 16-bit index per
-    /// incidence entry (empty while `coef` holds them).
-    table: CoefTable,
-    /// Neighbour automaton per incidence entry.
+    /// Neighbour automaton per incidence entry; empty while `table` holds them.
     other: Vec<u32>,
+    /// The coefficients kept between steps with the neighbours, as distinct values and
+    /// one packed word per incidence entry (empty while `coef` and `other` hold them).
+    table: CoefTable,
     /// Sum of the off-diagonal coefficients of each automaton, kept between steps when
     /// the coefficients are (empty otherwise).
     off: Vec<Real>,
@@ -95,6 +95,13 @@ impl PivotWork {
             offsets,
             rhs: &self.rhs,
             diag: &self.diag,
+        }
+    }
+
+    /// The coefficients built by the last full pass, when they are not kept as a table.
+    fn full(&self) -> Full<'_> {
+        Full {
+            coef: &self.coef,
             other: &self.other,
         }
     }
@@ -232,9 +239,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     }
                 });
             if keep {
-                if let Some(table) = CoefTable::of(&w.coef) {
+                if let Some(table) = CoefTable::of(&w.coef, &w.other, n) {
                     w.table = table;
                     w.coef = Vec::new();
+                    w.other = Vec::new();
                 }
             }
             if matches!(scheme, MeanStressScheme::Chebyshev { .. }) {
@@ -243,8 +251,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let iters = if keep { BOUND_ITERATIONS } else { 0 };
                 let w = &mut self.pivot_work;
                 let m = w.matrix(&self.incidence.offsets);
-                w.rho = if w.table.index.is_empty() {
-                    m.spectral_bound(&w.coef[..], iters)
+                w.rho = if w.table.entries.is_empty() {
+                    m.spectral_bound(&w.full(), iters)
                 } else {
                     m.spectral_bound(&w.table, iters)
                 };
@@ -371,8 +379,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mut next = std::mem::take(&mut w.next);
         let m = w.matrix(&self.incidence.offsets);
         let dp = &self.automata.dpivot;
-        let (change, scale) = if w.table.index.is_empty() {
-            m.sweep_kind(kind, dp, &mut next, &w.coef[..])
+        let (change, scale) = if w.table.entries.is_empty() {
+            m.sweep_kind(kind, dp, &mut next, &w.full())
         } else {
             m.sweep_kind(kind, dp, &mut next, &w.table)
         };
@@ -398,7 +406,6 @@ struct SweepMatrix<'a> {
     offsets: &'a [u32],
     rhs: &'a [Real],
     diag: &'a [Real],
-    other: &'a [u32],
 }
 
 impl SweepMatrix<'_> {
@@ -431,21 +438,16 @@ impl SweepMatrix<'_> {
         next: &mut [Real],
         coef: &(impl Coefficients + ?Sized),
     ) -> (Real, Real) {
-        let SweepMatrix {
-            offsets,
-            rhs,
-            diag,
-            other,
-        } = *self;
-        // What `row_dot` relies on: `other` names automata (checked as it is built) and
-        // `dp` has one entry per automaton.
+        let SweepMatrix { offsets, rhs, diag } = *self;
+        // What `row_dot` relies on: the neighbours name automata (checked as they are
+        // built) and `dp` has one entry per automaton.
         assert_eq!(
             dp.len() + 1,
             offsets.len(),
             "one pivot increment per automaton"
         );
         assert_eq!(
-            other.len(),
+            coef.entries(),
             offsets[dp.len()] as usize,
             "one neighbour per entry"
         );
@@ -458,9 +460,9 @@ impl SweepMatrix<'_> {
                 for (l, o) in out.iter_mut().enumerate() {
                     let a = base + l;
                     let (lo, hi) = (offsets[a] as usize, offsets[a + 1] as usize);
-                    // SAFETY: every `other` entry names an automaton, so it is below
+                    // SAFETY: every neighbour names an automaton, so it is below
                     // `dp.len()` (asserted above and in `solve_pivot`).
-                    let s = unsafe { coef.row_dot(lo..hi, &other[lo..hi], dp) };
+                    let s = unsafe { coef.row_dot(lo..hi, dp) };
                     let mut next = if SOLVED {
                         (rhs[a] + s) / (1.0 - diag[a])
                     } else {
@@ -490,7 +492,7 @@ impl SweepMatrix<'_> {
         let n = self.rhs.len();
         let row = |a: usize, x: &(dyn Fn(usize) -> Real + Sync)| {
             let (lo, hi) = (self.offsets[a] as usize, self.offsets[a + 1] as usize);
-            coef.row_abs_dot(lo..hi, &self.other[lo..hi], x) / (1.0 - self.diag[a]).abs()
+            coef.row_abs_dot(lo..hi, x) / (1.0 - self.diag[a]).abs()
         };
         let max = |a: Real, b: Real| if a >= b || b.is_nan() { a.max(b) } else { b };
         if iters == 0 {
@@ -522,104 +524,125 @@ impl SweepMatrix<'_> {
     }
 }
 
-/// Off-diagonal coefficients by incidence entry.
+/// Off-diagonal coefficients and neighbours by incidence entry.
 trait Coefficients: Sync {
+    /// Number of entries.
+    fn entries(&self) -> usize;
     /// `sum_e coef_e dp[other_e]` over the entries `range` (in order), Pa. The values
     /// are read unchecked: the sweeps are about a tenth faster without
     /// the two bounds checks per entry.
     ///
     /// # Safety
     ///
-    /// Every entry of `other` is below `dp.len()`.
-    unsafe fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real;
+    /// Every neighbour of the entries is below `dp.len()`.
+    unsafe fn row_dot(&self, range: std::ops::Range<usize>, dp: &[Real]) -> Real;
     /// `sum_e |coef_e| x(other_e)` over the entries `range`.
-    fn row_abs_dot(
-        &self,
-        range: std::ops::Range<usize>,
-        other: &[u32],
-        x: &dyn Fn(usize) -> Real,
-    ) -> Real;
+    fn row_abs_dot(&self, range: std::ops::Range<usize>, x: &dyn Fn(usize) -> Real) -> Real;
 }
 
-impl Coefficients for [Real] {
+/// One coefficient and one neighbour index per entry (12 bytes an entry): the
+/// coefficients a pass builds every step, or kept ones that do not fit a [`CoefTable`].
+struct Full<'a> {
+    coef: &'a [Real],
+    other: &'a [u32],
+}
+
+impl Coefficients for Full<'_> {
+    fn entries(&self) -> usize {
+        debug_assert_eq!(self.coef.len(), self.other.len());
+        self.other.len()
+    }
+
     #[inline(always)]
-    unsafe fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
+    unsafe fn row_dot(&self, range: std::ops::Range<usize>, dp: &[Real]) -> Real {
         let mut s = 0.0;
-        for (cf, &j) in self[range].iter().zip(other) {
+        for (cf, &j) in self.coef[range.clone()].iter().zip(&self.other[range]) {
             // SAFETY: `j < dp.len()` (the caller's contract).
             s += cf * unsafe { dp.get_unchecked(j as usize) };
         }
         s
     }
 
-    fn row_abs_dot(
-        &self,
-        range: std::ops::Range<usize>,
-        other: &[u32],
-        x: &dyn Fn(usize) -> Real,
-    ) -> Real {
-        self[range]
+    fn row_abs_dot(&self, range: std::ops::Range<usize>, x: &dyn Fn(usize) -> Real) -> Real {
+        self.coef[range.clone()]
             .iter()
-            .zip(other)
+            .zip(&self.other[range])
             .map(|(cf, &j)| cf.abs() * x(j as usize))
             .sum()
     }
 }
 
 impl Coefficients for CoefTable {
+    fn entries(&self) -> usize {
+        self.entries.len()
+    }
+
     #[inline(always)]
-    unsafe fn row_dot(&self, range: std::ops::Range<usize>, other: &[u32], dp: &[Real]) -> Real {
+    unsafe fn row_dot(&self, range: std::ops::Range<usize>, dp: &[Real]) -> Real {
         let mut s = 0.0;
-        for (&i, &j) in self.index[range].iter().zip(other) {
-            // SAFETY: every index is below `values.len()` (`CoefTable::of` pushes a
-            // value before handing out its index, and nothing else writes them);
+        for &e in &self.entries[range] {
+            let (i, j) = self.unpack(e);
+            // SAFETY: every value index is below `values.len()` (`CoefTable::of` pushes
+            // a value before handing out its index, and nothing else writes them);
             // `j < dp.len()` (the caller's contract).
-            s += unsafe { self.values.get_unchecked(i as usize) * dp.get_unchecked(j as usize) };
+            s += unsafe { self.values.get_unchecked(i) * dp.get_unchecked(j) };
         }
         s
     }
 
-    fn row_abs_dot(
-        &self,
-        range: std::ops::Range<usize>,
-        other: &[u32],
-        x: &dyn Fn(usize) -> Real,
-    ) -> Real {
-        self.index[range]
+    fn row_abs_dot(&self, range: std::ops::Range<usize>, x: &dyn Fn(usize) -> Real) -> Real {
+        self.entries[range]
             .iter()
-            .zip(other)
-            .map(|(&i, &j)| self.values[i as usize].abs() * x(j as usize))
+            .map(|&e| {
+                let (i, j) = self.unpack(e);
+                self.values[i].abs() * x(j)
+            })
             .sum()
     }
 }
 
-/// Coefficients kept between steps as their distinct values (bit for bit) and a 16-bit
-/// index per incidence entry: a lattice block has a handful of distinct coefficients, so
-/// each sweep streams 2 bytes an entry instead of 8.
+/// Coefficients kept between steps as their distinct values (bit for bit), with each
+/// entry's neighbour and value index packed in one 32-bit word: the neighbour in the
+/// low `shift` bits (as many as the automaton count needs), the value index in the
+/// rest. A lattice block has a handful of distinct coefficients, so each sweep streams
+/// 4 bytes an entry instead of 12.
 #[derive(Clone, Debug, Default)]
 struct CoefTable {
     /// The distinct coefficients.
     values: Vec<Real>,
-    /// Index into `values` per incidence entry.
-    index: Vec<u16>,
+    /// Neighbour and value index per incidence entry.
+    entries: Vec<u32>,
+    /// Bits of the neighbour index.
+    shift: u32,
+    /// The low `shift` bits.
+    mask: u32,
 }
 
 impl CoefTable {
-    /// The table of `coef`, or `None` when it has more distinct values than a 16-bit
-    /// index reaches.
-    fn of(coef: &[Real]) -> Option<Self> {
+    /// The table of the coefficients `coef` and neighbours `other` (each below `n`), or
+    /// `None` when the distinct values need more index bits than `n` leaves.
+    fn of(coef: &[Real], other: &[u32], n: usize) -> Option<Self> {
+        let shift = usize::BITS - n.saturating_sub(1).leading_zeros();
+        if shift > u32::BITS {
+            return None;
+        }
+        let room = 1u64 << (u32::BITS - shift);
         let mut values = Vec::new();
-        let mut slot: HashMap<u64, u16> = HashMap::new();
-        let mut index = Vec::with_capacity(coef.len());
-        let mut last: Option<(u64, u16)> = None;
-        for c in coef {
+        let mut slot: HashMap<u64, u32> = HashMap::new();
+        let mut entries = Vec::with_capacity(coef.len());
+        let mut last: Option<(u64, u32)> = None;
+        for (c, &j) in coef.iter().zip(other) {
+            debug_assert!((j as usize) < n);
             let bits = c.to_bits();
             let i = match last {
                 Some((b, i)) if b == bits => i,
                 _ => match slot.get(&bits) {
                     Some(&i) => i,
                     None => {
-                        let i = u16::try_from(values.len()).ok()?;
+                        if values.len() as u64 >= room {
+                            return None;
+                        }
+                        let i = values.len() as u32;
                         values.push(*c);
                         slot.insert(bits, i);
                         i
@@ -627,14 +650,29 @@ impl CoefTable {
                 },
             };
             last = Some((bits, i));
-            index.push(i);
+            // `i < room`: nothing of `i` is lost off the top.
+            entries.push(((u64::from(i) << shift) as u32) | j);
         }
-        Some(CoefTable { values, index })
+        Some(CoefTable {
+            values,
+            entries,
+            shift,
+            mask: (u64::from(u32::MAX) >> (u32::BITS - shift)) as u32,
+        })
+    }
+
+    /// The value index and the neighbour of a packed entry.
+    #[inline(always)]
+    fn unpack(&self, e: u32) -> (usize, usize) {
+        (
+            (u64::from(e) >> self.shift) as usize,
+            (e & self.mask) as usize,
+        )
     }
 
     /// Heap bytes, bytes.
     fn heap_bytes(&self) -> usize {
-        self.values.capacity() * size_of::<Real>() + self.index.capacity() * size_of::<u16>()
+        self.values.capacity() * size_of::<Real>() + self.entries.capacity() * size_of::<u32>()
     }
 }
 
@@ -643,26 +681,40 @@ mod tests {
     use super::*;
 
     #[test]
-    fn coefficient_table_keeps_every_bit_and_gives_up_past_16_bits() {
+    fn coefficient_table_keeps_every_bit_and_gives_up_when_the_index_bits_run_out() {
         let coef = [1.5, -0.0, 0.0, 1.5, 2.0e-9, -0.0, 1.5];
-        let t = CoefTable::of(&coef).expect("seven values fit");
-        assert_eq!(t.values.len(), 4);
-        for (c, &i) in coef.iter().zip(&t.index) {
-            assert_eq!(t.values[i as usize].to_bits(), c.to_bits());
+        let other = [2, 0, 1, 1, 0, 2, 0];
+        let t = CoefTable::of(&coef, &other, 3).expect("seven values fit");
+        assert_eq!((t.values.len(), t.shift), (4, 2));
+        for ((c, &j), &e) in coef.iter().zip(&other).zip(&t.entries) {
+            let (i, jt) = t.unpack(e);
+            assert_eq!(t.values[i].to_bits(), c.to_bits());
+            assert_eq!(jt, j as usize);
         }
         let dp = [3.0, 5.0, 7.0];
-        let other = [2, 0, 1, 1, 0, 2, 0];
-        // SAFETY: every `other` entry is below 3.
-        let (full, kept) = unsafe {
-            (
-                coef[..].row_dot(0..7, &other, &dp),
-                t.row_dot(0..7, &other, &dp),
-            )
+        let full = Full {
+            coef: &coef,
+            other: &other,
         };
-        assert_eq!(kept.to_bits(), full.to_bits());
-        let many: Vec<Real> = (0..=u16::MAX as u32 + 1).map(Real::from).collect();
-        assert!(CoefTable::of(&many).is_none());
-        assert!(CoefTable::of(&many[..many.len() - 1]).is_some());
+        // SAFETY: every neighbour is below 3.
+        let (a, b) = unsafe { (full.row_dot(0..7, &dp), t.row_dot(0..7, &dp)) };
+        assert_eq!(a.to_bits(), b.to_bits());
+        assert_eq!(
+            full.row_abs_dot(2..6, &|j| dp[j]).to_bits(),
+            t.row_abs_dot(2..6, &|j| dp[j]).to_bits()
+        );
+        // 2^30 + 1 automata leave one index bit (two values), 2^31 + 1 none (one value);
+        // the largest neighbour survives the packing.
+        for (n, room) in [((1usize << 30) + 1, 2), ((1usize << 31) + 1, 1)] {
+            let top = (n - 1) as u32;
+            let values: Vec<Real> = (0..=room).map(|v| v as Real).collect();
+            let ends = vec![top; values.len()];
+            assert!(CoefTable::of(&values, &ends, n).is_none(), "{n}");
+            let t = CoefTable::of(&values[..room], &ends[..room], n).expect("fits");
+            for (l, &e) in t.entries.iter().enumerate() {
+                assert_eq!(t.unpack(e), (l, top as usize));
+            }
+        }
     }
 
     /// The spectral bound is above the spectral radius of the sweep matrix (measured by
@@ -692,17 +744,20 @@ mod tests {
             offsets: &offsets,
             rhs: &rhs,
             diag: &diag,
+        };
+        let full = Full {
+            coef: &coef,
             other: &other,
         };
-        let rows = m.spectral_bound(&coef[..], 0);
-        let tight = m.spectral_bound(&coef[..], BOUND_ITERATIONS);
+        let rows = m.spectral_bound(&full, 0);
+        let tight = m.spectral_bound(&full, BOUND_ITERATIONS);
         // With b = 0 a sweep is x -> G x: the mean growth of |x| per sweep tends to the
         // spectral radius.
         let mut x: Vec<Real> = (0..n).map(|_| rand() - 0.5).collect();
         let mut next = vec![0.0; n];
         let mut log_growth = 0.0;
         for k in 0..400 {
-            m.sweep::<false, true>(1.0, &x, &mut next, &coef[..]);
+            m.sweep::<false, true>(1.0, &x, &mut next, &full);
             let after = next.iter().map(|a| a * a).sum::<Real>().sqrt();
             if k >= 300 {
                 log_growth += after.ln();

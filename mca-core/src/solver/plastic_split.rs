@@ -38,19 +38,33 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
         let (pivot3, next) = (&w.pivot3, &w.next);
         let (dr_all, tau_dl, normal) = (&p.dr, &p.tau_dl, &p.normal);
-        // Four pairs at a time in 3D (`plastic_split_lanes`).
+        let update = UpdateInputs {
+            ij,
+            active,
+            class,
+            rows,
+            material: &au.material,
+            consts,
+            dpivot: &au.dpivot,
+            dr: dr_all,
+        };
+        // Four pairs at a time (`plastic_split_lanes`).
         let lanes = match (D::ang_xyz(&au.angvel), D::xyz(normal)) {
             (Some(angvel), Some(normal)) if self.lane_passes => Some(lanes::Shared {
-                update: UpdateInputs {
-                    ij,
-                    active,
-                    class,
-                    rows,
-                    material: &au.material,
-                    consts,
-                    dpivot: &au.dpivot,
-                    dr: dr_all,
-                },
+                update,
+                angvel,
+                normal,
+                tau_dl,
+                next,
+                rf,
+                pivot3,
+                dt,
+            }),
+            _ => None,
+        };
+        let lanes_2d = match (D::ang_z(&au.angvel), D::xy(normal)) {
+            (Some(angvel), Some(normal)) if self.lane_passes => Some(lanes::Shared2 {
+                update,
                 angvel,
                 normal,
                 tau_dl,
@@ -84,6 +98,18 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                             couple,
                         };
                         done = lanes::run(shared, &mut c, &mut work);
+                    }
+                }
+                if let Some(shared) = &lanes_2d {
+                    if let (Some(tau), Some(couple)) = (D::xy_mut(tau), D::ang_z_mut(couple)) {
+                        let mut c = lanes::Chunk2 {
+                            base,
+                            sigma: &mut *sigma,
+                            lever: &mut *lever,
+                            tau,
+                            couple,
+                        };
+                        done = lanes::run_2d(shared, &mut c, &mut work);
                     }
                 }
                 for l in done..sigma.len() {

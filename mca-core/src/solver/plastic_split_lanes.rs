@@ -1,24 +1,26 @@
-//! The re-split of [`super::plastic_split`] for 3D scenes, four pairs at a time.
+//! The re-split of [`super::plastic_split`], four pairs at a time, in 3D and 2D (one
+//! kernel over the lane types of the dimension, `lanes::Lane`).
 //!
 //! As in `kinematics_lanes`: each value goes through the same floating-point operations,
 //! in the same order, as in the one-pair loop (the side laws are the same generic code,
 //! [`SideLaws`]), so the results are the same bit for bit (tested). A lane computes both
 //! starts of the one-pair loop (the elastic update's and a re-split's) and keeps the one
-//! that loop takes. Two-dimensional scenes, processors without AVX2 and other
-//! architectures use the one-pair loop.
+//! that loop takes. Processors without AVX2 and other architectures use the one-pair
+//! loop.
 
 use super::update_lanes::Shared as UpdateInputs;
 use crate::math::Real;
 
-/// Read-only inputs of the pass.
-pub(super) struct Shared<'a> {
+/// Read-only inputs of the pass, with vectors as `P` (`[x, y, z]`, or `[x, y]` in 2D)
+/// and angular quantities as `A` (`[x, y, z]`, or the number about `z` in 2D).
+pub(super) struct Shared<'a, P = [Real; 3], A = [Real; 3]> {
     /// The pair and automaton inputs of the normal update (the elastic start of a
     /// re-split undoes it).
     pub update: UpdateInputs<'a>,
     /// Spin of each automaton (mid-step), rad/s.
-    pub angvel: &'a [[Real; 3]],
+    pub angvel: &'a [A],
     /// Unit normal of each pair.
-    pub normal: &'a [[Real; 3]],
+    pub normal: &'a [P],
     /// `tau . dl` of each pair's elastic shear update, Pa m.
     pub tau_dl: &'a [Real],
     /// Factor `M` and side pivot `p_3` (Pa) of each automaton for this re-split.
@@ -31,8 +33,9 @@ pub(super) struct Shared<'a> {
     pub dt: Real,
 }
 
-/// The pair values a chunk re-splits, from its first pair `base`.
-pub(super) struct Chunk<'a> {
+/// The pair values a chunk re-splits, from its first pair `base` (vectors as `P`,
+/// angular quantities as `A`, as in [`Shared`]).
+pub(super) struct Chunk<'a, P = [Real; 3], A = [Real; 3]> {
     /// Index of the chunk's first pair.
     pub base: usize,
     /// Normal specific forces, Pa.
@@ -40,22 +43,32 @@ pub(super) struct Chunk<'a> {
     /// Lever arms of side `i`, m.
     pub lever: &'a mut [Real],
     /// Shear specific forces, Pa.
-    pub tau: &'a mut [[Real; 3]],
+    pub tau: &'a mut [P],
     /// Couples on `i`, N m.
-    pub couple: &'a mut [[Real; 3]],
+    pub couple: &'a mut [A],
 }
+
+/// The inputs of the 2D pass: `[x, y]` vectors, spins about `z`.
+pub(super) type Shared2<'a> = Shared<'a, [Real; 2], Real>;
+/// The pair values of one chunk of a 2D pass.
+pub(super) type Chunk2<'a> = Chunk<'a, [Real; 2], Real>;
 
 /// Re-splits the pairs to re-split among the leading multiple of four pairs of the chunk,
 /// adding the change of their work to `work` in pair order; returns how many pairs it
 /// covered (the caller does the rest).
 pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
-    super::avx2_kernel::avx2_kernel!(avx2::run; s, c, work)
+    super::avx2_kernel::avx2_kernel!(avx2::run::<super::lanes::V, super::lanes::V>; s, c, work)
+}
+
+/// [`run`] for 2D scenes.
+pub(super) fn run_2d(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
+    super::avx2_kernel::avx2_kernel!(avx2::run::<super::lanes::V2, super::lanes::F>; s, c, work)
 }
 
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{couple_increment, pair_ends, Mask, F, V, W};
+    use super::super::lanes::{pair_ends, CoupleLane, Lane, Mask, F, W};
     use super::super::plastic_split::SideLaws;
     use super::super::update::normal_increment;
     use super::{Chunk, Shared};
@@ -64,12 +77,17 @@ mod avx2 {
     use crate::solver::pair_class::PairConstants;
     use std::array::from_fn;
 
-    /// The groups of four pairs, with AVX2.
+    /// The groups of four pairs, with AVX2, vectors in `P` lanes and angular quantities
+    /// in `A` lanes.
     #[target_feature(enable = "avx2")]
-    pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
+    pub(super) fn run<P: Lane, A: CoupleLane<P>>(
+        s: &Shared<P::Elem, A::Elem>,
+        c: &mut Chunk<P::Elem, A::Elem>,
+        work: &mut Real,
+    ) -> usize {
         let n = c.sigma.len() / W * W;
         for g in (0..n).step_by(W) {
-            group(s, c, g, work);
+            group::<P, A>(s, c, g, work);
         }
         n
     }
@@ -77,7 +95,12 @@ mod avx2 {
     /// The four pairs `g..g + 4` of the chunk, as the one-pair loop of
     /// `Solver::resplit_pairs`.
     #[inline(always)]
-    fn group(s: &Shared, c: &mut Chunk, g: usize, work: &mut Real) {
+    fn group<P: Lane, A: CoupleLane<P>>(
+        s: &Shared<P::Elem, A::Elem>,
+        c: &mut Chunk<P::Elem, A::Elem>,
+        g: usize,
+        work: &mut Real,
+    ) {
         let u = &s.update;
         let k0 = c.base + g;
         let (i, j) = pair_ends(u.ij, k0);
@@ -98,10 +121,10 @@ mod avx2 {
         let dpi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| u.dpivot[a]));
         let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| u.dpivot[a]));
         let dr = F::new(from_fn(|l| u.dr[k0 + l]));
-        let dphi = (V::gather(s.angvel, j) - V::gather(s.angvel, i)) * F::splat(s.dt);
+        let dphi = (A::gather(s.angvel, j) - A::gather(s.angvel, i)) * F::splat(s.dt);
         let kb = F::new(pc.map(|p| p.couple_stiffness[0]));
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
-        let dm_el = couple_increment(V::load(&s.normal[k0..]), dphi, kb, kt);
+        let dm_el = A::couple_increment(P::load(&s.normal[k0..]), dphi, kb, kt);
         let sigma = F::new(from_fn(|l| c.sigma[g + l]));
         let lever = F::new(from_fn(|l| c.lever[g + l]));
         let compliance = F::new(pc.map(|p| p.compliance));
@@ -132,8 +155,8 @@ mod avx2 {
         let s_new = laws.force(s_old, dr);
         let shear_factor = compliance / soft;
         let couple_factor = F::splat(0.5) * (m[0] + m[1]);
-        let tau = V::load(&c.tau[g..]);
-        let couple = V::load(&c.couple[g..]);
+        let tau = P::load(&c.tau[g..]);
+        let couple = A::load(&c.couple[g..]);
         let t_new = tau * (shear_factor / shear0);
         let m_new = couple + dm_el * (couple_factor - couple0);
         let lever_new = lever_old + laws.lever_shift(s_old, s_new);

@@ -11,6 +11,7 @@ use crate::material::SplitConstants;
 use crate::math::Real;
 
 /// Read-only inputs of the pass.
+#[derive(Clone, Copy)]
 pub(super) struct Shared<'a> {
     /// Automata of each pair.
     pub ij: &'a [[u32; 2]],
