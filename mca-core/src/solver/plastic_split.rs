@@ -38,41 +38,33 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
         let (pivot3, next) = (&w.pivot3, &w.next);
         let (dr_all, tau_dl, normal) = (&p.dr, &p.tau_dl, &p.normal);
-        let update = UpdateInputs {
-            ij,
-            active,
-            class,
-            rows,
-            material: &au.material,
-            consts,
-            dpivot: &au.dpivot,
-            dr: dr_all,
+        let inputs = lanes::Shared::<(), ()> {
+            update: UpdateInputs {
+                ij,
+                active,
+                class,
+                rows,
+                material: &au.material,
+                consts,
+                dpivot: &au.dpivot,
+                dr: dr_all,
+            },
+            angvel: &[],
+            normal: &[],
+            tau_dl,
+            next,
+            rf,
+            pivot3,
+            dt,
         };
-        // Four pairs at a time (`plastic_split_lanes`).
+        // Four pairs at a time (`plastic_split_lanes`), in 3D or in 2D.
+        let on = self.lane_passes;
         let lanes = match (D::ang_xyz(&au.angvel), D::xyz(normal)) {
-            (Some(angvel), Some(normal)) if self.lane_passes => Some(lanes::Shared {
-                update,
-                angvel,
-                normal,
-                tau_dl,
-                next,
-                rf,
-                pivot3,
-                dt,
-            }),
+            (Some(angvel), Some(normal)) if on => Some(inputs.with_arrays(angvel, normal)),
             _ => None,
         };
         let lanes_2d = match (D::ang_z(&au.angvel), D::xy(normal)) {
-            (Some(angvel), Some(normal)) if self.lane_passes => Some(lanes::Shared2 {
-                update,
-                angvel,
-                normal,
-                tau_dl,
-                next,
-                rf,
-                pivot3,
-                dt,
-            }),
+            (Some(angvel), Some(normal)) if on => Some(inputs.with_arrays(angvel, normal)),
             _ => None,
         };
         let mut parts = std::mem::take(&mut self.chunk_sums);
@@ -90,25 +82,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let mut done = 0;
                 if let Some(shared) = &lanes {
                     if let (Some(tau), Some(couple)) = (D::xyz_mut(tau), D::ang_xyz_mut(couple)) {
-                        let mut c = lanes::Chunk {
-                            base,
-                            sigma: &mut *sigma,
-                            lever: &mut *lever,
-                            tau,
-                            couple,
-                        };
+                        let mut c = lanes::Chunk::of(base, sigma, lever, tau, couple);
                         done = lanes::run(shared, &mut c, &mut work);
                     }
                 }
                 if let Some(shared) = &lanes_2d {
                     if let (Some(tau), Some(couple)) = (D::xy_mut(tau), D::ang_z_mut(couple)) {
-                        let mut c = lanes::Chunk2 {
-                            base,
-                            sigma: &mut *sigma,
-                            lever: &mut *lever,
-                            tau,
-                            couple,
-                        };
+                        let mut c = lanes::Chunk::of(base, sigma, lever, tau, couple);
                         done = lanes::run_2d(shared, &mut c, &mut work);
                     }
                 }

@@ -33,6 +33,22 @@ pub(super) struct Shared<'a, P = [Real; 3], A = [Real; 3]> {
     pub dt: Real,
 }
 
+impl<'a, P, A> Shared<'a, P, A> {
+    /// The same inputs with these spins and normals.
+    pub(super) fn with_arrays<Q, B>(&self, angvel: &'a [B], normal: &'a [Q]) -> Shared<'a, Q, B> {
+        Shared {
+            update: self.update,
+            angvel,
+            normal,
+            tau_dl: self.tau_dl,
+            next: self.next,
+            rf: self.rf,
+            pivot3: self.pivot3,
+            dt: self.dt,
+        }
+    }
+}
+
 /// The pair values a chunk re-splits, from its first pair `base` (vectors as `P`,
 /// angular quantities as `A`, as in [`Shared`]).
 pub(super) struct Chunk<'a, P = [Real; 3], A = [Real; 3]> {
@@ -46,6 +62,25 @@ pub(super) struct Chunk<'a, P = [Real; 3], A = [Real; 3]> {
     pub tau: &'a mut [P],
     /// Couples on `i`, N m.
     pub couple: &'a mut [A],
+}
+
+impl<'a, P, A> Chunk<'a, P, A> {
+    /// The chunk of pairs from `base`.
+    pub(super) fn of(
+        base: usize,
+        sigma: &'a mut [Real],
+        lever: &'a mut [Real],
+        tau: &'a mut [P],
+        couple: &'a mut [A],
+    ) -> Self {
+        Chunk {
+            base,
+            sigma,
+            lever,
+            tau,
+            couple,
+        }
+    }
 }
 
 /// The inputs of the 2D pass: `[x, y]` vectors, spins about `z`.
