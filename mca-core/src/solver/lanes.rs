@@ -1,5 +1,5 @@
 //! Four `f64` lanes in AVX2 registers, for the pair passes that update four pairs at a
-//! time (`kinematics_lanes`, `kinematics_lanes_2d`, `update_lanes`).
+//! time (`kinematics_lanes`, `kinematics_lanes_2d`, `update_lanes`, `plastic_split_lanes`).
 //!
 //! Every operation is one IEEE operation per lane (add, subtract, multiply, divide,
 //! square root, compare, select, sign flip), so a lane gives the bits of the same
