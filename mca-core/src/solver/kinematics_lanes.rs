@@ -136,7 +136,7 @@ pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{couple_increment, pair_ends, Mask, F, V, W};
+    use super::super::lanes::{pair_ends, CoupleLane, Mask, F, V, W};
     use super::{Chunk, Shared};
     use crate::math::small_angle::{series_sin_cos, SERIES_BELOW};
     use crate::math::Real;
@@ -250,7 +250,7 @@ mod avx2 {
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
         let area = F::new(pc.map(|p| p.area));
         let t_new = tau + dl * (F::splat(1.0) / compliance);
-        let m_new = couple + couple_increment(n, dphi, kb, kt);
+        let m_new = couple + V::couple_increment(n, dphi, kb, kt);
         let pair_work = area * ((tau + t_new).dot(dl) * F::splat(0.5))
             + (couple + m_new).dot(dphi) * F::splat(0.5);
         let on: [bool; W] = std::array::from_fn(|l| c.active[g + l]);

@@ -324,15 +324,6 @@ impl V2 {
     }
 }
 
-/// The elastic couple increments of four pairs in 3D, N m (`update::couple_increment`):
-/// bending stiffness `kb` across the unit normal `n`, torsion stiffness `kt` on the
-/// twist about it, for the relative rotations `dphi`, rad.
-#[inline(always)]
-pub(super) fn couple_increment(n: V, dphi: V, kb: F, kt: F) -> V {
-    let twist = n * dphi.dot(n);
-    (dphi - twist) * kb + twist * kt
-}
-
 /// The quantity of each of the four pairs that one element of a pair array holds (a
 /// 3-vector, a 2-vector or a number), so that a kernel is written once for 3D and 2D.
 pub(super) trait Lane:
@@ -418,9 +409,11 @@ pub(super) trait CoupleLane<N>: Lane {
 }
 
 impl CoupleLane<V> for V {
+    /// The twist is the part of `dphi` along `n`.
     #[inline(always)]
     fn couple_increment(n: V, dphi: V, kb: F, kt: F) -> V {
-        couple_increment(n, dphi, kb, kt)
+        let twist = n * dphi.dot(n);
+        (dphi - twist) * kb + twist * kt
     }
 }
 

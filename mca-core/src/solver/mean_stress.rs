@@ -614,8 +614,6 @@ struct CoefTable {
     entries: Vec<u32>,
     /// Bits of the neighbour index.
     shift: u32,
-    /// The low `shift` bits.
-    mask: u32,
 }
 
 impl CoefTable {
@@ -657,16 +655,16 @@ impl CoefTable {
             values,
             entries,
             shift,
-            mask: (u64::from(u32::MAX) >> (u32::BITS - shift)) as u32,
         })
     }
 
     /// The value index and the neighbour of a packed entry.
     #[inline(always)]
     fn unpack(&self, e: u32) -> (usize, usize) {
+        let e = u64::from(e);
         (
-            (u64::from(e) >> self.shift) as usize,
-            (e & self.mask) as usize,
+            (e >> self.shift) as usize,
+            (e & ((1 << self.shift) - 1)) as usize,
         )
     }
 

@@ -272,8 +272,9 @@ fn stepped_2d(nx: usize, ny: usize, threads: usize, plastic: bool, lanes: bool) 
 }
 
 /// The 2D pair passes four pairs at a time (kinematics, normal update and plastic
-/// re-split) give the same bits as the one-pair loop, elastic and yielding, over two chunks of pairs with a tail that is not a multiple of
-/// four; and two threads give the bits of one.
+/// re-split) give the same bits as the one-pair loop, elastic and yielding, over two
+/// chunks of pairs with a tail that is not a multiple of four; and two threads give the
+/// bits of one.
 #[test]
 fn pair_passes_in_lanes_are_bit_identical_in_2d() {
     for plastic in [false, true] {
