@@ -16,7 +16,8 @@ use mca_core::switching::Never;
 use mca_models::LinearElastic;
 
 const E: f64 = 70e9;
-const NU: f64 = 0.3;
+/// Poisson's ratio of the aluminium of every case but the Poisson sweep.
+pub(crate) const NU: f64 = 0.3;
 const RHO: f64 = 2700.0;
 const D: f64 = 1e-3;
 const STRAIN: f64 = 1e-4;
@@ -51,6 +52,8 @@ pub struct Case {
     pub size: [usize; 3],
     /// Tolerances on E (or G, K) and nu; `None`: report only.
     pub tol: [Option<f64>; 2],
+    /// Poisson's ratio of the material (the aluminium's 0.3 but in the Poisson sweep).
+    pub nu: f64,
 }
 
 /// The elastic cases.
@@ -75,6 +78,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             load: Load::Uniaxial(1.0),
             size: s3,
             tol,
+            nu: NU,
         });
     }
     // Convergence with resolution: the same tension at 8 and 12 automata across (16 is
@@ -92,6 +96,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         load: Load::Uniaxial(-1.0),
         size: s3,
         tol: [e_tol, nu_tol],
+        nu: NU,
     });
     for (mode, short) in [("plane-strain", "pe"), ("plane-stress", "ps")] {
         v.push(Case {
@@ -102,6 +107,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             load: Load::Uniaxial(1.0),
             size: s2,
             tol: [e_tol, nu_tol],
+            nu: NU,
         });
         v.push(Case {
             name: format!("compression-hex-{short}"),
@@ -111,6 +117,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             load: Load::Uniaxial(-1.0),
             size: s2,
             tol: [e_tol, nu_tol],
+            nu: NU,
         });
         v.push(Case {
             name: format!("tension-square-{short}"),
@@ -120,6 +127,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             load: Load::Uniaxial(1.0),
             size: s2,
             tol: [None, None],
+            nu: NU,
         });
         v.push(Case {
             name: format!("shear-hex-{short}"),
@@ -129,6 +137,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             load: Load::PureShear,
             size: c2,
             tol: [Some(0.02), None],
+            nu: NU,
         });
         v.push(Case {
             name: format!("hydrostatic-hex-{short}"),
@@ -138,6 +147,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             load: Load::Hydrostatic,
             size: c2,
             tol: [Some(0.01), None],
+            nu: NU,
         });
     }
     v.push(Case {
@@ -148,6 +158,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         load: Load::PureShear,
         size: c3,
         tol: [Some(0.02), None],
+        nu: NU,
     });
     v.push(Case {
         name: "hydrostatic-fcc".into(),
@@ -157,7 +168,9 @@ pub fn cases(quick: bool) -> Vec<Case> {
         load: Load::Hydrostatic,
         size: c3,
         tol: [Some(0.01), None],
+        nu: NU,
     });
+    v.extend(poisson_sweep(quick, s3, s2, [e_tol, nu_tol]));
     v.push(Case {
         name: "bimaterial-fcc".into(),
         dim: 3,
@@ -168,7 +181,52 @@ pub fn cases(quick: bool) -> Vec<Case> {
         // differently) disturbs a small part of the gauge length.
         size: if quick { [6, 48, 6] } else { [8, 96, 8] },
         tol: [Some(0.01), None],
+        nu: NU,
     });
+    v
+}
+
+/// Poisson's ratios of the sweep: auxetic and nearly incompressible, on either side of
+/// the aluminium's 0.3.
+const SWEEP_NU: [f64; 2] = [-0.3, 0.45];
+
+/// Uniaxial tension at the Poisson's ratios of [`SWEEP_NU`] (`tension-<lattice>-nu<nu>`),
+/// with the tolerances `tol` of the aluminium cases of the same lattice:
+/// - quick: SC (reported, as `tension-sc`), hexagonal plane strain and plane stress, and
+///   FCC, reported only: at 8 automata across the compliant layer of its free faces puts
+///   E off by 1.6e-2 (nu = 0.45) and nu by 2.8e-2 (nu = -0.3), errors that halve at 16
+///   across (`convergence-fcc-w*` shows the same at nu = 0.3);
+/// - full: FCC and hexagonal plane strain at the full sizes.
+fn poisson_sweep(quick: bool, s3: [usize; 3], s2: [usize; 3], tol: [Option<f64>; 2]) -> Vec<Case> {
+    let mut v = Vec::new();
+    for nu in SWEEP_NU {
+        let mut push = |lattice: &'static str, mode: Option<&'static str>, tol| {
+            let short = match mode {
+                Some("plane-strain") => "-pe",
+                Some(_) => "-ps",
+                None => "",
+            };
+            let dim = if mode.is_some() { 2 } else { 3 };
+            v.push(Case {
+                name: format!("tension-{lattice}{short}-nu{nu}"),
+                dim,
+                mode,
+                lattice,
+                load: Load::Uniaxial(1.0),
+                size: if dim == 3 { s3 } else { s2 },
+                tol,
+                nu,
+            });
+        };
+        if quick {
+            push("sc", None, [None, None]);
+            push("fcc", None, [None, None]);
+            push("hex", Some("plane-stress"), tol);
+        } else {
+            push("fcc", None, tol);
+        }
+        push("hex", Some("plane-strain"), tol);
+    }
     v
 }
 
@@ -196,6 +254,7 @@ impl Case {
             load: Load::Uniaxial(1.0),
             size: [w, 2 * w, w],
             tol: [None, None],
+            nu: NU,
         }
     }
 
@@ -227,14 +286,15 @@ impl Case {
             .unwrap_or_default();
         let mut s = format!(
             "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
-             [[material]]\nname = \"al\"\nyoung = {E:e}\npoisson = {NU}\ndensity = {RHO}\n\n\
-             [[material]]\nname = \"soft\"\nyoung = {:e}\npoisson = {NU}\ndensity = {RHO}\n\n\
+             [[material]]\nname = \"al\"\nyoung = {E:e}\npoisson = {nu}\ndensity = {RHO}\n\n\
+             [[material]]\nname = \"soft\"\nyoung = {:e}\npoisson = {nu}\ndensity = {RHO}\n\n\
              [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
              [specimen]\nshape = {{ type = \"box\", lo = [{zeros}], hi = [{}] }}\n\n",
             self.name,
             E / 2.0,
             self.lattice,
-            vec_s(&ext)
+            vec_s(&ext),
+            nu = self.nu,
         );
         if self.load == Load::Bimaterial {
             let mut lo = vec![-1.0; dim];
@@ -400,9 +460,10 @@ impl Case {
             let k = report.series.column(name).unwrap_or(0);
             report.series.rows.last().map_or(f64::NAN, |r| r[k])
         };
-        let g = E / (2.0 * (1.0 + NU));
-        let lam = E * NU / ((1.0 + NU) * (1.0 - 2.0 * NU));
-        let k3 = E / (3.0 * (1.0 - 2.0 * NU));
+        let nu_m = self.nu;
+        let g = E / (2.0 * (1.0 + nu_m));
+        let lam = E * nu_m / ((1.0 + nu_m) * (1.0 - 2.0 * nu_m));
+        let k3 = E / (3.0 * (1.0 - 2.0 * nu_m));
         let lateral = |prefix: &str| {
             if self.dim == 3 {
                 0.5 * (last(&format!("{prefix}eps_x")) + last(&format!("{prefix}eps_z")))
@@ -432,15 +493,19 @@ impl Case {
         let slope: f64;
         let v = match self.load {
             Load::Uniaxial(_) => {
-                slope = if plane_strain { E / (1.0 - NU * NU) } else { E };
+                slope = if plane_strain {
+                    E / (1.0 - nu_m * nu_m)
+                } else {
+                    E
+                };
                 let (e, nu) = constants(gs / ge, -lateral("gauge_") / ge);
                 let eps = last("eps_y");
                 let (ea, nua) = constants(last("sig_y") / eps, -lateral("") / eps);
                 vec![
                     ("youngs_modulus", E, e, Some(0)),
-                    ("poisson_ratio", NU, nu, Some(1)),
+                    ("poisson_ratio", nu_m, nu, Some(1)),
                     ("apparent_youngs_modulus", E, ea, None),
-                    ("apparent_poisson_ratio", NU, nua, None),
+                    ("apparent_poisson_ratio", nu_m, nua, None),
                 ]
             }
             Load::PureShear => {
@@ -459,7 +524,7 @@ impl Case {
                 let (expected, d) = match self.mode {
                     None => (k3, 3.0),
                     Some("plane-strain") => (lam + g, 2.0),
-                    Some(_) => (E / (2.0 * (1.0 - NU)), 2.0),
+                    Some(_) => (E / (2.0 * (1.0 - nu_m)), 2.0),
                 };
                 slope = d * expected;
                 vec![

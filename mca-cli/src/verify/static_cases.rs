@@ -26,12 +26,16 @@ pub struct Case {
     elastic: ElasticCase,
 }
 
-/// The cases: the elastic uniaxial tension scenes of FCC and hex at the same sizes,
-/// each with the direct and the iterative linear solver.
+/// The cases: the elastic uniaxial tension scenes of FCC and hex at the same sizes (the
+/// aluminium ones, not the Poisson sweep), each with the direct and the iterative linear solver.
 pub fn cases(quick: bool) -> Vec<Case> {
     super::elastic::cases(quick)
         .into_iter()
-        .filter(|c| c.load == Load::Uniaxial(1.0) && (c.lattice == "fcc" || c.lattice == "hex"))
+        .filter(|c| {
+            c.load == Load::Uniaxial(1.0)
+                && (c.lattice == "fcc" || c.lattice == "hex")
+                && c.nu == super::elastic::NU
+        })
         .flat_map(|c| {
             ["direct", "iterative"].map(|linear_solver| Case {
                 name: c.name.clone(),
