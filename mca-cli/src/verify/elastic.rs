@@ -170,7 +170,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         tol: [Some(0.01), None],
         nu: NU,
     });
-    v.extend(poisson_sweep(quick, s3, s2, [e_tol, nu_tol]));
+    v.extend(poisson_sweep(quick, [s3, s2, c3, c2], [e_tol, nu_tol]));
     v.push(Case {
         name: "bimaterial-fcc".into(),
         dim: 3,
@@ -190,42 +190,69 @@ pub fn cases(quick: bool) -> Vec<Case> {
 /// the aluminium's 0.3.
 const SWEEP_NU: [f64; 2] = [-0.3, 0.45];
 
-/// Uniaxial tension at the Poisson's ratios of [`SWEEP_NU`] (`tension-<lattice>-nu<nu>`),
-/// with the tolerances `tol` of the aluminium cases of the same lattice:
-/// - quick: SC (reported, as `tension-sc`), hexagonal plane strain and plane stress, and
-///   FCC, reported only: at 8 automata across the compliant layer of its free faces puts
-///   E off by 1.6e-2 (nu = 0.45) and nu by 2.8e-2 (nu = -0.3), errors that halve at 16
-///   across (`convergence-fcc-w*` shows the same at nu = 0.3);
-/// - full: FCC and hexagonal plane strain at the full sizes.
-fn poisson_sweep(quick: bool, s3: [usize; 3], s2: [usize; 3], tol: [Option<f64>; 2]) -> Vec<Case> {
+/// The elastic constants at the Poisson's ratios of [`SWEEP_NU`]
+/// (`<load>-<lattice>-nu<nu>`), with the tolerances of the aluminium cases of the same
+/// load and lattice (`tol`: uniaxial E and nu).
+/// - Quick: uniaxial tension of SC (reported, as `tension-sc`), hexagonal plane strain
+///   and plane stress, and FCC, reported only (at 8 automata across, the compliant layer
+///   of its free faces puts E off by 1.6e-2 at nu = 0.45 and nu by 2.8e-2 at nu = -0.3,
+///   errors that halve at 16 across, as `convergence-fcc-w*` shows at nu = 0.3). Pure
+///   shear of hexagonal plane strain and plane stress and of FCC. Hydrostatic compression
+///   of hexagonal plane strain and plane stress, and of FCC, reported only (its 4-automaton
+///   core is 2.1e-2 soft at nu = 0.45, 4.6e-4 at the full size).
+/// - Full: tension of FCC and hexagonal plane strain, shear and hydrostatic compression
+///   of FCC, at the full sizes.
+fn poisson_sweep(
+    quick: bool,
+    [s3, s2, c3, c2]: [[usize; 3]; 4],
+    tol: [Option<f64>; 2],
+) -> Vec<Case> {
     let mut v = Vec::new();
     for nu in SWEEP_NU {
-        let mut push = |lattice: &'static str, mode: Option<&'static str>, tol| {
+        let mut push = |load: Load, lattice: &'static str, mode: Option<&'static str>, tol| {
             let short = match mode {
                 Some("plane-strain") => "-pe",
                 Some(_) => "-ps",
                 None => "",
             };
             let dim = if mode.is_some() { 2 } else { 3 };
+            let (kind, size) = match load {
+                Load::PureShear => ("shear", [c3, c2]),
+                Load::Hydrostatic => ("hydrostatic", [c3, c2]),
+                _ => ("tension", [s3, s2]),
+            };
             v.push(Case {
-                name: format!("tension-{lattice}{short}-nu{nu}"),
+                name: format!("{kind}-{lattice}{short}-nu{nu}"),
                 dim,
                 mode,
                 lattice,
-                load: Load::Uniaxial(1.0),
-                size: if dim == 3 { s3 } else { s2 },
+                load,
+                size: size[3 - dim as usize],
                 tol,
                 nu,
             });
         };
+        let (tension, shear, hydrostatic) =
+            (Load::Uniaxial(1.0), Load::PureShear, Load::Hydrostatic);
+        let (shear_tol, bulk_tol) = ([Some(0.02), None], [Some(0.01), None]);
+        let (pe, ps) = (Some("plane-strain"), Some("plane-stress"));
         if quick {
-            push("sc", None, [None, None]);
-            push("fcc", None, [None, None]);
-            push("hex", Some("plane-stress"), tol);
+            push(tension, "sc", None, [None, None]);
+            push(tension, "fcc", None, [None, None]);
+            push(tension, "hex", pe, tol);
+            push(tension, "hex", ps, tol);
+            for mode in [pe, ps] {
+                push(shear, "hex", mode, shear_tol);
+                push(hydrostatic, "hex", mode, bulk_tol);
+            }
+            push(shear, "fcc", None, shear_tol);
+            push(hydrostatic, "fcc", None, [None, None]);
         } else {
-            push("fcc", None, tol);
+            push(tension, "fcc", None, tol);
+            push(tension, "hex", pe, tol);
+            push(shear, "fcc", None, shear_tol);
+            push(hydrostatic, "fcc", None, bulk_tol);
         }
-        push("hex", Some("plane-strain"), tol);
     }
     v
 }
@@ -510,8 +537,13 @@ impl Case {
             }
             Load::PureShear => {
                 slope = 2.0 * g;
+                // The deviatoric difference `s_yy - s_xx = 2 G (e_yy - e_xx)` holds whatever
+                // the gauge's volumetric strain: `s_yy / (2 e_yy)` would add `lambda e_v /
+                // (2 e_yy)`, 5 % at nu = 0.45 in plane strain for `e_v = 1e-2 e_yy`.
+                let dev_strain = ge - last("gauge_eps_x");
+                let dev_stress = gs - last("gauge_sig_x");
                 vec![
-                    ("shear_modulus", g, gs / (2.0 * ge), Some(0)),
+                    ("shear_modulus", g, dev_stress / (2.0 * dev_strain), Some(0)),
                     (
                         "apparent_shear_modulus",
                         g,
@@ -527,8 +559,17 @@ impl Case {
                     Some(_) => (E / (2.0 * (1.0 - nu_m)), 2.0),
                 };
                 slope = d * expected;
+                // Mean stress over volumetric strain of the gauge section, not `s_yy / (d
+                // e_yy)`, which assumes equal strains along every axis.
+                let axes = &["x", "y", "z"][..d as usize];
+                let mean_stress = axes
+                    .iter()
+                    .map(|a| last(&format!("gauge_sig_{a}")))
+                    .sum::<f64>()
+                    / d;
+                let volumetric: f64 = axes.iter().map(|a| last(&format!("gauge_eps_{a}"))).sum();
                 vec![
-                    ("bulk_modulus", expected, gs / (d * ge), Some(0)),
+                    ("bulk_modulus", expected, mean_stress / volumetric, Some(0)),
                     (
                         "apparent_bulk_modulus",
                         expected,
