@@ -21,6 +21,10 @@ pub(crate) const NU: f64 = 0.3;
 const RHO: f64 = 2700.0;
 const D: f64 = 1e-3;
 const STRAIN: f64 = 1e-4;
+/// Series column prefixes `(strain, stress)` of the gauge section (interior planes, core
+/// stress) and of the specimen (end groups, end reaction over the cross-section).
+const GAUGE: (&str, &str) = ("gauge_eps_", "gauge_sig_");
+const SPECIMEN: (&str, &str) = ("eps_", "sig_");
 
 /// What a case loads.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -538,18 +542,16 @@ impl Case {
             Load::PureShear => {
                 slope = 2.0 * g;
                 // The deviatoric difference `s_yy - s_xx = 2 G (e_yy - e_xx)` holds whatever
-                // the gauge's volumetric strain: `s_yy / (2 e_yy)` would add `lambda e_v /
-                // (2 e_yy)`, 5 % at nu = 0.45 in plane strain for `e_v = 1e-2 e_yy`.
-                let dev_strain = ge - last("gauge_eps_x");
-                let dev_stress = gs - last("gauge_sig_x");
+                // the volumetric strain: `s_yy / (2 e_yy)` would add `lambda e_v / (2 e_yy)`,
+                // 5 % at nu = 0.45 in plane strain for `e_v = 1e-2 e_yy`. `(strain, stress)`
+                // column prefixes: the gauge section's, or the specimen's.
+                let shear = |(e, s): (&str, &str)| {
+                    let de = last(&format!("{e}y")) - last(&format!("{e}x"));
+                    (last(&format!("{s}y")) - last(&format!("{s}x"))) / (2.0 * de)
+                };
                 vec![
-                    ("shear_modulus", g, dev_stress / (2.0 * dev_strain), Some(0)),
-                    (
-                        "apparent_shear_modulus",
-                        g,
-                        last("sig_y") / (2.0 * last("eps_y")),
-                        None,
-                    ),
+                    ("shear_modulus", g, shear(GAUGE), Some(0)),
+                    ("apparent_shear_modulus", g, shear(SPECIMEN), None),
                 ]
             }
             Load::Hydrostatic => {
@@ -559,23 +561,18 @@ impl Case {
                     Some(_) => (E / (2.0 * (1.0 - nu_m)), 2.0),
                 };
                 slope = d * expected;
-                // Mean stress over volumetric strain of the gauge section, not `s_yy / (d
-                // e_yy)`, which assumes equal strains along every axis.
-                let axes = &["x", "y", "z"][..d as usize];
-                let mean_stress = axes
-                    .iter()
-                    .map(|a| last(&format!("gauge_sig_{a}")))
-                    .sum::<f64>()
-                    / d;
-                let volumetric: f64 = axes.iter().map(|a| last(&format!("gauge_eps_{a}"))).sum();
+                // Mean stress over volumetric strain, not `s_yy / (d e_yy)`, which assumes
+                // equal strains along every axis.
+                let axes = &["x", "y", "z"][..self.dim as usize];
+                let bulk = |(e, s): (&str, &str)| {
+                    let sum = |prefix: &str| -> f64 {
+                        axes.iter().map(|a| last(&format!("{prefix}{a}"))).sum()
+                    };
+                    sum(s) / d / sum(e)
+                };
                 vec![
-                    ("bulk_modulus", expected, mean_stress / volumetric, Some(0)),
-                    (
-                        "apparent_bulk_modulus",
-                        expected,
-                        last("sig_y") / (d * last("eps_y")),
-                        None,
-                    ),
+                    ("bulk_modulus", expected, bulk(GAUGE), Some(0)),
+                    ("apparent_bulk_modulus", expected, bulk(SPECIMEN), None),
                 ]
             }
             Load::Bimaterial => {
