@@ -292,7 +292,15 @@ mod tests {
                 [dp[1], dp[0]],
             );
             let shares = laws.lever_shift(s0, s) + flipped.lever_shift(s0, s);
-            prop_assert!((shares - dr).abs() <= 1e-9 * dr.abs().max(1e-15), "{shares:e} vs {dr:e}");
+            // Each share is a force difference times a compliance, so its roundoff
+            // scales with the forces times the largest compliance, whatever `dr` is
+            // (at `dr = 0` the shares cancel to that roundoff, not to zero).
+            let compliance = q[0] / (two_g[0] * m[0]) + q[1] / (two_g[1] * m[1]);
+            let roundoff = 1e-13 * (scale + dp[0].abs() + dp[1].abs()) * compliance;
+            prop_assert!(
+                (shares - dr).abs() <= 1e-9 * dr.abs() + roundoff,
+                "{shares:e} vs {dr:e} (roundoff {roundoff:e})"
+            );
         }
     }
 }
