@@ -644,6 +644,20 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         mca_core::solver::estimate_stable_step_rigid(&packing, &materials, couple_factors, mode)
     };
     let stable_dt = estimate.dt;
+    if !(stable_dt.is_finite() && stable_dt > 0.0) {
+        // Name the material of the automaton that sets the step, so the error points at it.
+        let m = packing
+            .materials
+            .get(estimate.automaton)
+            .map_or(0, |&m| m as usize);
+        let name = scene.materials.get(m).map_or("", |x| x.name.as_str());
+        bail!(
+            "material[{m}] (\"{name}\"): the stable time step estimate is {stable_dt:e} s \
+             (automaton {}, r0 = {r0:.4e} m, c_P = {cp:.4e} m/s), so no time step fits; check \
+             its density and moduli, the lattice spacing and the thickness for extreme values",
+            estimate.automaton
+        );
+    }
     let run = &scene.run;
     if !(run.safety > 0.0 && run.safety <= 0.5) {
         bail!(
@@ -675,7 +689,17 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
     };
     let steps = match (run.steps, run.duration) {
         (Some(n), None) => n,
-        (None, Some(t)) if t > 0.0 => (t / dt).ceil() as u64,
+        (None, Some(t)) if t > 0.0 => {
+            let n = (t / dt).ceil();
+            if !(n <= MAX_STEPS) {
+                bail!(
+                    "run.duration = {t:e} s takes {n:.3e} steps of {dt:.4e} s, more than the \
+                     {MAX_STEPS:.0e} a run can count exactly; shorten the duration or check \
+                     the materials and lattice that set the step"
+                );
+            }
+            n as u64
+        }
         (None, Some(t)) => bail!("run.duration = {t} s; it must be > 0"),
         _ => bail!("[run] needs exactly one of steps or duration"),
     };
@@ -795,6 +819,10 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         fingerprint: crate::checkpoint::fingerprint(scene),
     })
 }
+
+/// The most steps a duration may take: 2^53, the largest count a step number in
+/// `f64` (time, frames) holds exactly.
+const MAX_STEPS: Real = 9_007_199_254_740_992.0;
 
 /// Bytes of solver and packing memory per automaton, with margin, for the guard
 /// against specimens that cannot fit (3D: about 6 pairs per automaton).
