@@ -506,7 +506,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         .orientation(orientation)
         .regions(regions)
         .build()
-        .context("while generating the specimen")?;
+        .context("in [specimen]: generating the lattice sites")?;
     let (lo, hi) = mca_core::math::bounds::<D>(&packing.positions).expect("non-empty packing");
     let d = packing.spacing;
     let mut groups = Vec::new();
