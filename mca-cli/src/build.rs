@@ -691,7 +691,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         (Some(n), None) => n,
         (None, Some(t)) if t > 0.0 => {
             let n = (t / dt).ceil();
-            if !(n <= MAX_STEPS) {
+            if n > MAX_STEPS {
                 bail!(
                     "run.duration = {t:e} s takes {n:.3e} steps of {dt:.4e} s, more than the \
                      {MAX_STEPS:.0e} a run can count exactly; shorten the duration or check \

@@ -70,6 +70,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             dt,
         };
         let on = self.lane_passes;
+        let wide = self.wide_lanes;
         let lanes = match (D::xyz(&a.pos), D::xyz(&a.vel), D::ang_xyz(&a.angvel)) {
             (Some(pos), Some(vel), Some(angvel)) if on => {
                 Some(pair_inputs.with_automata(pos, vel, angvel))
@@ -134,7 +135,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     if let Some(mut chunk) =
                         lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c, tau_dl_c)
                     {
-                        done = lanes::run(shared, &mut chunk, &mut work);
+                        done = lanes::run(shared, &mut chunk, &mut work, wide);
                     }
                 }
                 if let Some(shared) = &lanes_2d {
@@ -148,7 +149,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     if let Some(mut chunk) =
                         lanes::Chunk::of(base, vectors, dist_c, dr_c, active_c, gap_c, tau_dl_c)
                     {
-                        done = lanes_2d::run(shared, &mut chunk, &mut work);
+                        done = lanes_2d::run(shared, &mut chunk, &mut work, wide);
                     }
                 }
                 for l in done..len {

@@ -16,8 +16,9 @@ pub(super) type Chunk2<'a> = Chunk<'a, [Real; 2], Real>;
 
 /// Updates the leading multiple of four pairs of the chunk, adding their pair work to
 /// `work` in pair order; returns how many pairs it updated (the caller does the rest).
-pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
-    super::avx2_kernel::avx2_kernel!(avx2::run; s, c, work)
+/// `wide` allows the AVX-512VL build of the kernel.
+pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real, wide: bool) -> usize {
+    super::avx2_kernel::avx2_kernel!(avx2::run, avx2::run_wide, wide; s, c, work)
 }
 
 /// The AVX2 kernel.
@@ -34,6 +35,18 @@ mod avx2 {
     /// The groups of four pairs, with AVX2 (no fused multiply-add: Rust never contracts).
     #[target_feature(enable = "avx2")]
     pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
+        groups(s, c, work)
+    }
+
+    /// [`run`] compiled for AVX-512VL (32 vector registers; the same operations and bits).
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    pub(super) fn run_wide(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
+        groups(s, c, work)
+    }
+
+    /// The loop over the groups of both builds.
+    #[inline(always)]
+    fn groups(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
         let n = c.tau.len() / W * W;
         for g in (0..n).step_by(W) {
             group(s, c, g, work);

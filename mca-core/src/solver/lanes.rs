@@ -439,6 +439,15 @@ pub(super) fn has_avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
 }
 
+/// Whether the processor has AVX2, AVX-512F and AVX-512VL (the wide build of the
+/// four-pair kernels, [`super::avx2_kernel`]).
+#[inline]
+pub(super) fn has_avx512vl() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+        && std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512vl")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -144,6 +144,8 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     // kinematics and the normal update, in 2D and 3D; the same results; off only to
     // test that).
     lane_passes: bool,
+    // Whether the four-pair passes may run their AVX-512VL build (`avx2_kernel`).
+    wide_lanes: bool,
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
@@ -269,6 +271,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 S::ACTIVE && config.new_contacts.enabled,
             ),
             lane_passes: true,
+            wide_lanes: true,
         })
     }
 

@@ -59,6 +59,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         };
         // Four pairs at a time (`plastic_split_lanes`), in 3D or in 2D.
         let on = self.lane_passes;
+        let wide = self.wide_lanes;
         let lanes = match (D::ang_xyz(&au.angvel), D::xyz(normal)) {
             (Some(angvel), Some(normal)) if on => Some(inputs.with_arrays(angvel, normal)),
             _ => None,
@@ -83,13 +84,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 if let Some(shared) = &lanes {
                     if let (Some(tau), Some(couple)) = (D::xyz_mut(tau), D::ang_xyz_mut(couple)) {
                         let mut c = lanes::Chunk::of(base, sigma, lever, tau, couple);
-                        done = lanes::run(shared, &mut c, &mut work);
+                        done = lanes::run(shared, &mut c, &mut work, wide);
                     }
                 }
                 if let Some(shared) = &lanes_2d {
                     if let (Some(tau), Some(couple)) = (D::xy_mut(tau), D::ang_z_mut(couple)) {
                         let mut c = lanes::Chunk::of(base, sigma, lever, tau, couple);
-                        done = lanes::run_2d(shared, &mut c, &mut work);
+                        done = lanes::run_2d(shared, &mut c, &mut work, wide);
                     }
                 }
                 for l in done..sigma.len() {

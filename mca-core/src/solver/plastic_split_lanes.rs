@@ -90,14 +90,16 @@ pub(super) type Chunk2<'a> = Chunk<'a, [Real; 2], Real>;
 
 /// Re-splits the pairs to re-split among the leading multiple of four pairs of the chunk,
 /// adding the change of their work to `work` in pair order; returns how many pairs it
-/// covered (the caller does the rest).
-pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real) -> usize {
-    super::avx2_kernel::avx2_kernel!(avx2::run::<super::lanes::V, super::lanes::V>; s, c, work)
+/// covered (the caller does the rest). `wide` allows the AVX-512VL build of the kernel.
+pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real, wide: bool) -> usize {
+    use super::lanes::V;
+    super::avx2_kernel::avx2_kernel!(avx2::run::<V, V>, avx2::run_wide::<V, V>, wide; s, c, work)
 }
 
 /// [`run`] for 2D scenes.
-pub(super) fn run_2d(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
-    super::avx2_kernel::avx2_kernel!(avx2::run::<super::lanes::V2, super::lanes::F>; s, c, work)
+pub(super) fn run_2d(s: &Shared2, c: &mut Chunk2, work: &mut Real, wide: bool) -> usize {
+    use super::lanes::{F, V2};
+    super::avx2_kernel::avx2_kernel!(avx2::run::<V2, F>, avx2::run_wide::<V2, F>, wide; s, c, work)
 }
 
 /// The AVX2 kernel.
@@ -116,6 +118,26 @@ mod avx2 {
     /// in `A` lanes.
     #[target_feature(enable = "avx2")]
     pub(super) fn run<P: Lane, A: CoupleLane<P>>(
+        s: &Shared<P::Elem, A::Elem>,
+        c: &mut Chunk<P::Elem, A::Elem>,
+        work: &mut Real,
+    ) -> usize {
+        groups::<P, A>(s, c, work)
+    }
+
+    /// [`run`] compiled for AVX-512VL (32 vector registers; the same operations and bits).
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    pub(super) fn run_wide<P: Lane, A: CoupleLane<P>>(
+        s: &Shared<P::Elem, A::Elem>,
+        c: &mut Chunk<P::Elem, A::Elem>,
+        work: &mut Real,
+    ) -> usize {
+        groups::<P, A>(s, c, work)
+    }
+
+    /// The loop over the groups of both builds.
+    #[inline(always)]
+    fn groups<P: Lane, A: CoupleLane<P>>(
         s: &Shared<P::Elem, A::Elem>,
         c: &mut Chunk<P::Elem, A::Elem>,
         work: &mut Real,

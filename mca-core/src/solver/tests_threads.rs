@@ -111,19 +111,36 @@ fn stepped<S: SwitchingCriterion<D3>>(
         threads,
         plastic,
         criterion,
-        true,
+        Lanes::Wide,
         MeanStressScheme::default(),
     )
 }
 
-/// [`stepped`], with the pair kinematics four pairs at a time (`lanes`) or one by one,
+/// How the pair passes of a test run go: one pair at a time, four at a time with the
+/// AVX2 build of the kernels, or four at a time with the widest build the processor has
+/// (the solver's default).
+#[derive(Clone, Copy, Debug)]
+enum Lanes {
+    One,
+    Avx2,
+    Wide,
+}
+
+impl Lanes {
+    fn set<D: Dim, S: SwitchingCriterion<D>>(self, s: &mut Solver<D, Toy, S>) {
+        s.lane_passes = !matches!(self, Lanes::One);
+        s.wide_lanes = matches!(self, Lanes::Wide);
+    }
+}
+
+/// [`stepped`], with the pair passes run as `lanes` says,
 /// and the pivot solved by `scheme`.
 fn stepped_lanes<S: SwitchingCriterion<D3>>(
     n: usize,
     threads: usize,
     plastic: bool,
     criterion: S,
-    lanes: bool,
+    lanes: Lanes,
     scheme: MeanStressScheme,
 ) -> Solver<D3, Toy, S> {
     let d = 1e-3;
@@ -133,7 +150,7 @@ fn stepped_lanes<S: SwitchingCriterion<D3>>(
     cfg.mean_stress = scheme;
     let mut s: Solver<D3, Toy, S> =
         Solver::new(&packing, Toy { e, plastic }, criterion, cfg).unwrap();
-    s.lane_passes = lanes;
+    lanes.set(&mut s);
     let mut rnd = uniform(99);
     for a in 0..s.automata.len() {
         s.automata.vel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 0.1;
@@ -181,12 +198,12 @@ fn chebyshev_sweeps_are_bit_identical_on_one_and_two_threads() {
         tol: 3e-4,
         max_sweeps: 50,
     };
-    let a = stepped_lanes(18, 1, true, Never, true, scheme);
-    let b = stepped_lanes(18, 2, true, Never, true, scheme);
+    let a = stepped_lanes(18, 1, true, Never, Lanes::Wide, scheme);
+    let b = stepped_lanes(18, 2, true, Never, Lanes::Wide, scheme);
     assert!(a.last_sweeps > 1);
     assert_same_bits(&a, &b, "chebyshev, plastic");
-    let a = stepped_lanes(18, 1, false, Stretch(8e-6), true, scheme);
-    let b = stepped_lanes(18, 2, false, Stretch(8e-6), true, scheme);
+    let a = stepped_lanes(18, 1, false, Stretch(8e-6), Lanes::Wide, scheme);
+    let b = stepped_lanes(18, 2, false, Stretch(8e-6), Lanes::Wide, scheme);
     assert!(a.pairs.state.iter().any(|&x| x != 0));
     assert_same_bits(&a, &b, "chebyshev, switching");
 }
@@ -223,8 +240,22 @@ fn assert_same_bits<D: Dim, S: SwitchingCriterion<D>>(
 #[test]
 fn pair_passes_in_lanes_are_bit_identical() {
     for (n, plastic) in [(18, false), (18, true), (7, true)] {
-        let a = stepped_lanes(n, 1, plastic, Never, true, MeanStressScheme::default());
-        let b = stepped_lanes(n, 1, plastic, Never, false, MeanStressScheme::default());
+        let a = stepped_lanes(
+            n,
+            1,
+            plastic,
+            Never,
+            Lanes::Wide,
+            MeanStressScheme::default(),
+        );
+        let b = stepped_lanes(
+            n,
+            1,
+            plastic,
+            Never,
+            Lanes::One,
+            MeanStressScheme::default(),
+        );
         let yielded = a.automata.state.iter().filter(|&&x| x > 0.0).count();
         assert_eq!(plastic, yielded > 0, "{yielded} yielded");
         // Re-splits from the elastic update's values and from a re-split's.
@@ -241,8 +272,8 @@ fn pair_passes_in_lanes_are_bit_identical() {
 #[test]
 fn pair_passes_in_lanes_are_bit_identical_with_switching() {
     let scheme = MeanStressScheme::default();
-    let a = stepped_lanes(18, 1, false, Stretch(8e-6), true, scheme);
-    let b = stepped_lanes(18, 1, false, Stretch(8e-6), false, scheme);
+    let a = stepped_lanes(18, 1, false, Stretch(8e-6), Lanes::Wide, scheme);
+    let b = stepped_lanes(18, 1, false, Stretch(8e-6), Lanes::One, scheme);
     let broken = a.pairs.state.iter().filter(|&&x| x != 0).count();
     assert!(broken > 0 && broken < a.pairs.len(), "{broken} broken");
     assert!(a.pairs.gap.iter().any(|&g| g > 0.0), "no open gap");
@@ -250,9 +281,15 @@ fn pair_passes_in_lanes_are_bit_identical_with_switching() {
 }
 
 /// A jittered square block of `nx` x `ny` automata in plane strain, with random initial
-/// velocities and spins, after 30 steps on `threads` threads, the pair kinematics four
-/// pairs at a time (`lanes`) or one by one.
-fn stepped_2d(nx: usize, ny: usize, threads: usize, plastic: bool, lanes: bool) -> Solver<D2, Toy> {
+/// velocities and spins, after 30 steps on `threads` threads, the pair passes run as
+/// `lanes` says.
+fn stepped_2d(
+    nx: usize,
+    ny: usize,
+    threads: usize,
+    plastic: bool,
+    lanes: Lanes,
+) -> Solver<D2, Toy> {
     let d = 1e-3;
     let mut packing = crate::test_packings::square(nx, ny, d, 0.5);
     let mut rnd = uniform(4321);
@@ -262,7 +299,7 @@ fn stepped_2d(nx: usize, ny: usize, threads: usize, plastic: bool, lanes: bool) 
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let cfg = SolverConfig::new(StressMode::PlaneStrain, 5e-8);
     let mut s: Solver<D2, Toy> = Solver::new(&packing, Toy { e, plastic }, Never, cfg).unwrap();
-    s.lane_passes = lanes;
+    lanes.set(&mut s);
     for a in 0..s.automata.len() {
         s.automata.vel[a] = D2::vector(&[rnd(), rnd()]) * 0.1;
         s.automata.angvel[a] = rnd() * 100.0;
@@ -278,9 +315,9 @@ fn stepped_2d(nx: usize, ny: usize, threads: usize, plastic: bool, lanes: bool) 
 #[test]
 fn pair_passes_in_lanes_are_bit_identical_in_2d() {
     for plastic in [false, true] {
-        let a = stepped_2d(40, 30, 1, plastic, true);
-        let b = stepped_2d(40, 30, 1, plastic, false);
-        let c = stepped_2d(40, 30, 2, plastic, true);
+        let a = stepped_2d(40, 30, 1, plastic, Lanes::Wide);
+        let b = stepped_2d(40, 30, 1, plastic, Lanes::One);
+        let c = stepped_2d(40, 30, 2, plastic, Lanes::Wide);
         let yielded = a.automata.state.iter().filter(|&&x| x > 0.0).count();
         assert_eq!(plastic, yielded > 0, "{yielded} yielded");
         // Re-splits from the elastic update's values and from a re-split's.
@@ -292,6 +329,27 @@ fn pair_passes_in_lanes_are_bit_identical_in_2d() {
         assert_same_bits(&a, &b, &format!("2D lanes, plastic = {plastic}"));
         assert_same_bits(&a, &c, &format!("2D threads, plastic = {plastic}"));
     }
+}
+
+/// The AVX-512VL build of the four-pair kernels gives the bits of the AVX2 build: 3D
+/// elastic, yielding and with switching, and 2D elastic and yielding. (On a processor
+/// without AVX-512VL both runs take the AVX2 build and the test checks nothing new.)
+#[test]
+fn wide_build_of_the_pair_passes_gives_the_avx2_bits() {
+    let scheme = MeanStressScheme::default();
+    for plastic in [false, true] {
+        let a = stepped_lanes(18, 1, plastic, Never, Lanes::Wide, scheme);
+        let b = stepped_lanes(18, 1, plastic, Never, Lanes::Avx2, scheme);
+        assert_eq!(plastic, a.timers.plastic_steps > 0);
+        assert_same_bits(&a, &b, &format!("3D wide, plastic = {plastic}"));
+        let a = stepped_2d(40, 30, 1, plastic, Lanes::Wide);
+        let b = stepped_2d(40, 30, 1, plastic, Lanes::Avx2);
+        assert_same_bits(&a, &b, &format!("2D wide, plastic = {plastic}"));
+    }
+    let a = stepped_lanes(18, 1, false, Stretch(8e-6), Lanes::Wide, scheme);
+    let b = stepped_lanes(18, 1, false, Stretch(8e-6), Lanes::Avx2, scheme);
+    assert!(a.pairs.state.iter().any(|&x| x != 0));
+    assert_same_bits(&a, &b, "3D wide, switching");
 }
 
 /// Without switching, the forces of a plastic step are gathered with the trial stresses

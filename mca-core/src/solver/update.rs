@@ -34,6 +34,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             dpivot,
             dr: dr_all,
         });
+        let wide = self.wide_lanes;
         let mut parts = std::mem::take(&mut self.chunk_sums);
         (p.sigma.par_chunks_mut(CHUNK), p.lever.par_chunks_mut(CHUNK))
             .into_par_iter()
@@ -42,7 +43,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 let base = c * CHUNK;
                 let mut work = 0.0;
                 let done = match &lanes {
-                    Some(s) => lanes::run(s, base, sigma, lever, &mut work),
+                    Some(s) => lanes::run(s, base, sigma, lever, &mut work, wide),
                     None => 0,
                 };
                 for l in done..sigma.len() {

@@ -34,15 +34,16 @@ pub(super) struct Shared<'a> {
 /// Updates the pairs that transmit force among the leading multiple of four pairs of
 /// the chunk of pairs `base..` (normal force `sigma`, Pa, and lever arm `lever`, m),
 /// adding their normal work to `work` in pair order; returns how many pairs it covered
-/// (the caller does the rest).
+/// (the caller does the rest). `wide` allows the AVX-512VL build of the kernel.
 pub(super) fn run(
     s: &Shared,
     base: usize,
     sigma: &mut [Real],
     lever: &mut [Real],
     work: &mut Real,
+    wide: bool,
 ) -> usize {
-    super::avx2_kernel::avx2_kernel!(avx2::run; s, base, sigma, lever, work)
+    super::avx2_kernel::avx2_kernel!(avx2::run, avx2::run_wide, wide; s, base, sigma, lever, work)
 }
 
 /// The AVX2 kernel.
@@ -59,6 +60,30 @@ mod avx2 {
     /// The groups of four pairs, with AVX2.
     #[target_feature(enable = "avx2")]
     pub(super) fn run(
+        s: &Shared,
+        base: usize,
+        sigma: &mut [Real],
+        lever: &mut [Real],
+        work: &mut Real,
+    ) -> usize {
+        groups(s, base, sigma, lever, work)
+    }
+
+    /// [`run`] compiled for AVX-512VL (32 vector registers; the same operations and bits).
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    pub(super) fn run_wide(
+        s: &Shared,
+        base: usize,
+        sigma: &mut [Real],
+        lever: &mut [Real],
+        work: &mut Real,
+    ) -> usize {
+        groups(s, base, sigma, lever, work)
+    }
+
+    /// The loop over the groups of both builds.
+    #[inline(always)]
+    fn groups(
         s: &Shared,
         base: usize,
         sigma: &mut [Real],
