@@ -31,3 +31,25 @@ macro_rules! avx2_kernel {
     }};
 }
 pub(super) use avx2_kernel;
+
+/// Defines the two builds of a kernel module's entry, `run` with AVX2 and `run_wide` with
+/// AVX-512VL, both calling the `#[inline(always)]` function `$body` with the arguments
+/// (so each build compiles the whole loop for its features).
+macro_rules! two_builds {
+    ($(<$($g:ident: $bound:path),+>)? ($($arg:ident: $ty:ty),+ $(,)?) => $body:ident) => {
+        /// The groups of four pairs, with AVX2 (no fused multiply-add: Rust never
+        /// contracts).
+        #[target_feature(enable = "avx2")]
+        pub(super) fn run$(<$($g: $bound),+>)?($($arg: $ty),+) -> usize {
+            $body$(::<$($g),+>)?($($arg),+)
+        }
+
+        /// [`run`] compiled for AVX-512VL: 32 vector registers, the same operations and
+        /// bits.
+        #[target_feature(enable = "avx2,avx512f,avx512vl")]
+        pub(super) fn run_wide$(<$($g: $bound),+>)?($($arg: $ty),+) -> usize {
+            $body$(::<$($g),+>)?($($arg),+)
+        }
+    };
+}
+pub(super) use two_builds;

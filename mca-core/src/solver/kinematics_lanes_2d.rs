@@ -32,17 +32,7 @@ mod avx2 {
     use crate::solver::pair_state;
     use std::array::from_fn;
 
-    /// The groups of four pairs, with AVX2 (no fused multiply-add: Rust never contracts).
-    #[target_feature(enable = "avx2")]
-    pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
-        groups(s, c, work)
-    }
-
-    /// [`run`] compiled for AVX-512VL (32 vector registers; the same operations and bits).
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    pub(super) fn run_wide(s: &Shared2, c: &mut Chunk2, work: &mut Real) -> usize {
-        groups(s, c, work)
-    }
+    super::super::avx2_kernel::two_builds!((s: &Shared2, c: &mut Chunk2, work: &mut Real) => groups);
 
     /// The loop over the groups of both builds.
     #[inline(always)]

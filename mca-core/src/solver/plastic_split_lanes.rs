@@ -114,26 +114,12 @@ mod avx2 {
     use crate::solver::pair_class::PairConstants;
     use std::array::from_fn;
 
-    /// The groups of four pairs, with AVX2, vectors in `P` lanes and angular quantities
-    /// in `A` lanes.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn run<P: Lane, A: CoupleLane<P>>(
+    // Vectors in `P` lanes and angular quantities in `A` lanes.
+    super::super::avx2_kernel::two_builds!(<P: Lane, A: CoupleLane<P>> (
         s: &Shared<P::Elem, A::Elem>,
         c: &mut Chunk<P::Elem, A::Elem>,
         work: &mut Real,
-    ) -> usize {
-        groups::<P, A>(s, c, work)
-    }
-
-    /// [`run`] compiled for AVX-512VL (32 vector registers; the same operations and bits).
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    pub(super) fn run_wide<P: Lane, A: CoupleLane<P>>(
-        s: &Shared<P::Elem, A::Elem>,
-        c: &mut Chunk<P::Elem, A::Elem>,
-        work: &mut Real,
-    ) -> usize {
-        groups::<P, A>(s, c, work)
-    }
+    ) => groups);
 
     /// The loop over the groups of both builds.
     #[inline(always)]

@@ -57,29 +57,13 @@ mod avx2 {
     use crate::solver::pair_class::PairConstants;
     use std::array::from_fn;
 
-    /// The groups of four pairs, with AVX2.
-    #[target_feature(enable = "avx2")]
-    pub(super) fn run(
+    super::super::avx2_kernel::two_builds!((
         s: &Shared,
         base: usize,
         sigma: &mut [Real],
         lever: &mut [Real],
         work: &mut Real,
-    ) -> usize {
-        groups(s, base, sigma, lever, work)
-    }
-
-    /// [`run`] compiled for AVX-512VL (32 vector registers; the same operations and bits).
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    pub(super) fn run_wide(
-        s: &Shared,
-        base: usize,
-        sigma: &mut [Real],
-        lever: &mut [Real],
-        work: &mut Real,
-    ) -> usize {
-        groups(s, base, sigma, lever, work)
-    }
+    ) => groups);
 
     /// The loop over the groups of both builds.
     #[inline(always)]
