@@ -79,16 +79,13 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
             }
         }
     }
-    if STRESS && mode.has_virtual_zz() {
-        s.set_zz(sigma_zz);
-        if FRAME {
+    let pivot = if STRESS {
+        if FRAME && mode.has_virtual_zz() {
             frame.set_zz(1.0);
         }
-    }
-    let pivot = match mode {
-        _ if !STRESS => 0.0,
-        StressMode::PlaneStress => 0.5 * s.kinematic_trace(),
-        _ => s.trace() / 3.0,
+        finish_stress::<D>(&mut s, sigma_zz, mode)
+    } else {
+        0.0
     };
     Gathered {
         stress: s,
@@ -97,6 +94,19 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
         force: f,
         torque: t,
         frame,
+    }
+}
+
+/// Completes a summed average stress `s` (Pa): the out-of-plane stress `sigma_zz` of
+/// plane strain (Pa) as its `zz` component; returns its pivot, Pa.
+#[inline(always)]
+pub(super) fn finish_stress<D: Dim>(s: &mut D::Sym, sigma_zz: Real, mode: StressMode) -> Real {
+    if mode.has_virtual_zz() {
+        s.set_zz(sigma_zz);
+    }
+    match mode {
+        StressMode::PlaneStress => 0.5 * s.kinematic_trace(),
+        _ => s.trace() / 3.0,
     }
 }
 
@@ -158,7 +168,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             });
     }
 
-    /// Internal forces and torques, average stresses and pivots of every automaton.
+    /// Internal forces and torques, average stresses and pivots of every automaton: the
+    /// reference of the step's scatter (`Solver::scatter_all`).
+    #[cfg(test)]
     pub(super) fn gather(&mut self) {
         let mode = self.config.mode;
         let (p, inc) = (&self.pairs, &self.incidence);
@@ -196,8 +208,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 }
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
-    /// Internal forces and torques only: the pass after the plastic return, whose
-    /// gathered stresses (trial ones when nothing yielded) are already final.
+    /// Internal forces and torques only: the reference of the step's scatter
+    /// (`Solver::scatter_forces`).
+    #[cfg(test)]
     pub(super) fn gather_forces(&mut self) {
         self.gather_forces_of(None);
     }

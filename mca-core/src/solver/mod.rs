@@ -34,6 +34,7 @@ mod plastic_split;
 mod plastic_split_lanes;
 mod prefetch;
 pub mod rigid;
+mod scatter;
 mod stability;
 mod state;
 mod stress_field;
@@ -125,6 +126,9 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     stress_current: bool,
     // Per-chunk partial sums of the parallel passes (scratch, kept between steps).
     chunk_sums: Vec<Real>,
+    // Inverse automaton volumes of the stress scatter, 1/m^3 (scratch, kept between
+    // steps; empty until a stress scatter).
+    inv_volume: Vec<Real>,
     // Per-chunk damping and external work of the second half kick (scratch).
     chunk_pairs: Vec<[Real; 2]>,
     // Velocity-condition masks: per automaton and component, the condition index + 1.
@@ -258,6 +262,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             plastic_work,
             stress_current: !Self::STRESS_ON_DEMAND,
             chunk_sums: Vec::new(),
+            inv_volume: Vec::new(),
             chunk_pairs: Vec::new(),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],
@@ -392,12 +397,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let mut forces_final = false;
         if R::HAS_CORRECTION {
             // Without switching the trial forces are final wherever the return
-            // re-splits no pair, so they are gathered with the trial stresses and only
+            // re-splits no pair, so they are scattered with the trial stresses and only
             // the automata with a re-split pair gather theirs again.
             if S::ACTIVE {
-                self.gather_stress();
+                self.scatter_stress();
             } else {
-                self.gather();
+                self.scatter_all();
             }
             // The trial stresses, or the final ones of the consistent return.
             let passes = self.plastic_correction();
@@ -423,9 +428,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
         if !forces_final {
             if stress_final || Self::STRESS_ON_DEMAND {
-                self.gather_forces();
+                self.scatter_forces();
             } else {
-                self.gather();
+                self.scatter_all();
             }
         }
         self.stress_current = !Self::STRESS_ON_DEMAND;

@@ -373,3 +373,78 @@ fn forces_of_a_partly_yielding_step_are_those_of_a_fresh_gather() {
     }
     assert!(checked > 0, "no step yielded in part");
 }
+
+/// The forces, torques, average stresses and pivots scattered from the pairs are the
+/// bits of the gather through the incidence, on one to three threads: on a stepped 3D
+/// block (all pairs alike), with
+/// some pairs transmitting no force, with the pairs in a random order (so that each
+/// task's pair span reaches across the whole list), and on a 2D block.
+#[test]
+fn scattered_forces_are_the_gather_bits_on_any_thread_count() {
+    fn check<D: Dim, S: SwitchingCriterion<D>>(s: &mut Solver<D, Toy, S>, what: &str) {
+        s.gather();
+        let au = &s.automata;
+        let (force, torque) = (au.force.clone(), au.torque.clone());
+        let (stress, pivot) = (au.stress.clone(), au.pivot.clone());
+        assert!(force.iter().any(|f| f.norm() > 0.0), "{what}: no force");
+        assert!(pivot.iter().any(|&p| p != 0.0), "{what}: no stress");
+        let clear = |s: &mut Solver<D, Toy, S>| {
+            let au = &mut s.automata;
+            au.force.iter_mut().for_each(|f| *f = D::Vector::zero());
+            au.stress.iter_mut().for_each(|x| *x = D::Sym::default());
+            au.pivot.iter_mut().for_each(|p| *p = 0.0);
+        };
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let on = format!("{what}, {threads} threads");
+            clear(s);
+            pool.install(|| s.scatter_forces());
+            assert_eq!(force, s.automata.force, "{on}: forces");
+            assert_eq!(torque, s.automata.torque, "{on}: torques");
+            clear(s);
+            pool.install(|| s.scatter_stress());
+            assert_eq!(stress, s.automata.stress, "{on}: stresses");
+            assert_eq!(pivot, s.automata.pivot, "{on}: pivots");
+            clear(s);
+            pool.install(|| s.scatter_all());
+            let au = &s.automata;
+            assert_eq!(force, au.force, "{on}: forces with stresses");
+            assert_eq!(stress, au.stress, "{on}: stresses with forces");
+            assert_eq!(pivot, au.pivot, "{on}: pivots with forces");
+        }
+    }
+    fn permute<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
+        *v = order.iter().map(|&k| v[k]).collect();
+    }
+    // More than two blocks of automata, so two and three tasks have boundaries.
+    let mut s = stepped(18, 1, false, Never);
+    assert!(s.automata.len() > 2 * super::state::SPAN_BLOCK);
+    check(&mut s, "3D");
+    for k in (0..s.pairs.len()).step_by(7) {
+        s.pairs.active[k] = false;
+    }
+    check(&mut s, "3D, some pairs without force");
+    let mut rnd = uniform(7);
+    let mut order: Vec<usize> = (0..s.pairs.len()).collect();
+    for k in (1..order.len()).rev() {
+        let r = ((rnd() + 0.5) * (k + 1) as Real) as usize;
+        order.swap(k, r.min(k));
+    }
+    let p = &mut s.pairs;
+    permute(&mut p.ij, &order);
+    permute(&mut p.class, &order);
+    permute(&mut p.normal, &order);
+    permute(&mut p.sigma, &order);
+    permute(&mut p.tau, &order);
+    permute(&mut p.couple, &order);
+    permute(&mut p.lever, &order);
+    permute(&mut p.dist, &order);
+    permute(&mut p.active, &order);
+    s.incidence = Incidence::new(s.automata.len(), &s.pairs.ij);
+    check(&mut s, "3D, pairs in random order");
+    let mut s = stepped_2d(80, 60, 1, false, Lanes::Wide);
+    check(&mut s, "2D");
+}

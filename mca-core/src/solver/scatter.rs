@@ -1,0 +1,202 @@
+//! Step 8 by pairs: the internal forces and torques (formulation 7.1) computed once per
+//! pair and added to both its automata, instead of once per side through the incidence.
+//!
+//! Each task owns a contiguous range of automata and walks, in pair order, the pairs of
+//! the range's span ([`Incidence::pair_span`]), adding each pair to whichever of its ends
+//! the range owns. An automaton's incidence lists its pairs in pair order, so every
+//! automaton sums the same terms in the same order as the gather through the incidence:
+//! the results are the gather's bits, on any number of threads. A pair whose ends lie in
+//! two ranges is computed by both tasks; with contiguous lattice numbering those are the
+//! pairs across one layer per task boundary.
+
+use super::gather::finish_stress;
+use super::pair_class::PairConstants;
+use super::par::DisjointSlice;
+use super::state::{zz_of, Pairs, SPAN_BLOCK};
+use super::Solver;
+use crate::math::{Dim, Real, VectorSpace};
+use crate::response::ResponseFunction;
+use crate::switching::SwitchingCriterion;
+use rayon::prelude::*;
+use std::ops::Range;
+
+impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
+    /// Internal forces and torques of every automaton, scattered from the pairs (the
+    /// values of [`Solver::gather_forces`]).
+    pub(super) fn scatter_forces(&mut self) {
+        self.scatter::<false, true>();
+    }
+
+    /// Internal forces and torques, average stresses and pivots of every automaton,
+    /// scattered from the pairs (the values of [`Solver::gather`]).
+    pub(super) fn scatter_all(&mut self) {
+        self.scatter::<true, true>();
+    }
+
+    /// Average stresses and pivots of every automaton, scattered from the pairs (the
+    /// values of [`Solver::gather_stress`]).
+    pub(super) fn scatter_stress(&mut self) {
+        self.scatter::<true, false>();
+    }
+
+    /// The scatter of the stresses (with `STRESS`) and of the forces (with `FORCES`),
+    /// one task per thread, each over a contiguous run of blocks of automata.
+    fn scatter<const STRESS: bool, const FORCES: bool>(&mut self) {
+        let (p, inc) = (&self.pairs, &self.incidence);
+        let uniform = p.uniform();
+        let mode = self.config.mode;
+        let au = &mut self.automata;
+        let n = au.len();
+        if n == 0 {
+            return;
+        }
+        let blocks = n.div_ceil(SPAN_BLOCK);
+        let tasks = rayon::current_num_threads().clamp(1, blocks);
+        let per = blocks.div_ceil(tasks) * SPAN_BLOCK;
+        if STRESS {
+            self.inv_volume.resize(n, 0.0);
+        }
+        let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
+        let out = Targets {
+            force: DisjointSlice::new(&mut au.force),
+            torque: DisjointSlice::new(&mut au.torque),
+            stress: DisjointSlice::new(&mut au.stress),
+            pivot: DisjointSlice::new(&mut au.pivot),
+            inv_volume: DisjointSlice::new(&mut self.inv_volume),
+        };
+        (0..n.div_ceil(per)).into_par_iter().for_each(|t| {
+            let (lo, hi) = (t * per, n.min((t + 1) * per));
+            // SAFETY: the tasks' ranges `lo..hi` are disjoint.
+            let mut ends = unsafe { out.range::<STRESS, FORCES>(lo, hi) };
+            if STRESS {
+                for (l, iv) in ends.inv_volume.iter_mut().enumerate() {
+                    *iv = 1.0 / volume[lo + l];
+                }
+            }
+            let span = inc.pair_span(lo, hi, p.ij.len());
+            scatter_range::<D, STRESS, FORCES>(p, uniform, lo, hi - lo, &mut ends, span);
+            if STRESS {
+                for (l, (s, pivot)) in ends.stress.iter_mut().zip(&mut *ends.pivot).enumerate() {
+                    *pivot = finish_stress::<D>(s, zz_of(sigma_zz, lo + l), mode);
+                }
+            }
+        });
+    }
+}
+
+/// The arrays a scatter writes, borrowed for one parallel pass.
+struct Targets<'a, D: Dim> {
+    force: DisjointSlice<'a, D::Vector>,
+    torque: DisjointSlice<'a, D::AngVector>,
+    stress: DisjointSlice<'a, D::Sym>,
+    pivot: DisjointSlice<'a, Real>,
+    inv_volume: DisjointSlice<'a, Real>,
+}
+
+/// The entries of the automata `lo..hi` in the arrays one scatter writes (empty for the
+/// others).
+struct Ends<'a, D: Dim> {
+    force: &'a mut [D::Vector],
+    torque: &'a mut [D::AngVector],
+    stress: &'a mut [D::Sym],
+    pivot: &'a mut [Real],
+    inv_volume: &'a mut [Real],
+}
+
+impl<'a, D: Dim> Targets<'a, D> {
+    /// The entries of the automata `lo..hi`: forces and torques with `FORCES`, stresses,
+    /// pivots and inverse volumes with `STRESS`.
+    ///
+    /// # Safety
+    /// Ranges taken during one pass must not overlap.
+    unsafe fn range<const STRESS: bool, const FORCES: bool>(
+        &self,
+        lo: usize,
+        hi: usize,
+    ) -> Ends<'a, D> {
+        // SAFETY: disjoint from the other ranges of the pass (the caller's contract).
+        unsafe {
+            Ends {
+                force: if FORCES {
+                    self.force.range(lo, hi)
+                } else {
+                    &mut []
+                },
+                torque: if FORCES {
+                    self.torque.range(lo, hi)
+                } else {
+                    &mut []
+                },
+                stress: if STRESS {
+                    self.stress.range(lo, hi)
+                } else {
+                    &mut []
+                },
+                pivot: if STRESS {
+                    self.pivot.range(lo, hi)
+                } else {
+                    &mut []
+                },
+                inv_volume: if STRESS {
+                    self.inv_volume.range(lo, hi)
+                } else {
+                    &mut []
+                },
+            }
+        }
+    }
+}
+
+/// Adds the pairs `span` (which must hold all pairs of the automata `lo..lo + len`, in
+/// pair order) to those automata's `ends`, from zero.
+fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
+    p: &Pairs<D>,
+    uniform: Option<&PairConstants>,
+    lo: usize,
+    len: usize,
+    ends: &mut Ends<'_, D>,
+    span: Range<usize>,
+) {
+    ends.force.fill(D::Vector::zero());
+    ends.torque.fill(D::AngVector::zero());
+    ends.stress.fill(D::Sym::default());
+    for k in span {
+        let [i, j] = p.ij[k];
+        // Local indices; an end outside the range wraps to a large value.
+        let (li, lj) = ((i as usize).wrapping_sub(lo), (j as usize).wrapping_sub(lo));
+        let (own_i, own_j) = (li < len, lj < len);
+        if !(own_i || own_j) {
+            continue;
+        }
+        let pc = match uniform {
+            Some(u) => u,
+            None if !p.active[k] => continue,
+            None => p.constants(k),
+        };
+        // The terms and their association are those of `gather::gather_one`.
+        let n = p.normal[k];
+        let (sigma, tau) = (p.sigma[k], p.tau[k]);
+        if STRESS {
+            let dyad = D::sym_dyad(&n, &(n * sigma + tau));
+            if own_i {
+                ends.stress[li] += dyad * (pc.area * pc.q0[0] * ends.inv_volume[li]);
+            }
+            if own_j {
+                ends.stress[lj] += dyad * (pc.area * pc.q0[1] * ends.inv_volume[lj]);
+            }
+        }
+        if FORCES {
+            let area = pc.area;
+            let st = tau * area;
+            let fk = n * (sigma * area) + st;
+            if own_i {
+                ends.force[li] += fk;
+                ends.torque[li] += D::cross(&(n * p.lever[k]), &st) + p.couple[k];
+            }
+            if own_j {
+                ends.force[lj] -= fk;
+                ends.torque[lj] += D::cross(&(n * (p.dist[k] - p.lever[k])), &st) - p.couple[k];
+            }
+        }
+    }
+}
