@@ -382,6 +382,10 @@ fn forces_of_a_partly_yielding_step_are_those_of_a_fresh_gather() {
 #[test]
 fn scattered_forces_are_the_gather_bits_on_any_thread_count() {
     fn check<D: Dim, S: SwitchingCriterion<D>>(s: &mut Solver<D, Toy, S>, what: &str) {
+        // The number of automata whose entries differ (a dump of the arrays is no help).
+        fn differ<T: PartialEq>(a: &[T], b: &[T]) -> usize {
+            a.iter().zip(b).filter(|(x, y)| x != y).count() + a.len().abs_diff(b.len())
+        }
         s.gather();
         let au = &s.automata;
         let (force, torque) = (au.force.clone(), au.torque.clone());
@@ -400,20 +404,30 @@ fn scattered_forces_are_the_gather_bits_on_any_thread_count() {
                 .build()
                 .unwrap();
             let on = format!("{what}, {threads} threads");
+            let mut diffs = Vec::new();
             clear(s);
             pool.install(|| s.scatter_forces());
-            assert_eq!(force, s.automata.force, "{on}: forces");
-            assert_eq!(torque, s.automata.torque, "{on}: torques");
+            let au = &s.automata;
+            diffs.push(("forces", differ(&force, &au.force)));
+            diffs.push(("torques", differ(&torque, &au.torque)));
             clear(s);
             pool.install(|| s.scatter_stress());
-            assert_eq!(stress, s.automata.stress, "{on}: stresses");
-            assert_eq!(pivot, s.automata.pivot, "{on}: pivots");
+            let au = &s.automata;
+            diffs.push(("stresses", differ(&stress, &au.stress)));
+            diffs.push(("pivots", differ(&pivot, &au.pivot)));
             clear(s);
             pool.install(|| s.scatter_all());
             let au = &s.automata;
-            assert_eq!(force, au.force, "{on}: forces with stresses");
-            assert_eq!(stress, au.stress, "{on}: stresses with forces");
-            assert_eq!(pivot, au.pivot, "{on}: pivots with forces");
+            diffs.push(("forces with stresses", differ(&force, &au.force)));
+            diffs.push(("torques with stresses", differ(&torque, &au.torque)));
+            diffs.push(("stresses with forces", differ(&stress, &au.stress)));
+            diffs.push(("pivots with forces", differ(&pivot, &au.pivot)));
+            for (name, n) in diffs {
+                assert_eq!(
+                    n, 0,
+                    "{on}: {name} of {n} automata differ from the gather's"
+                );
+            }
         }
     }
     fn permute<T: Copy>(v: &mut Vec<T>, order: &[usize]) {
@@ -427,23 +441,31 @@ fn scattered_forces_are_the_gather_bits_on_any_thread_count() {
         s.pairs.active[k] = false;
     }
     check(&mut s, "3D, some pairs without force");
+    let reorder = |s: &mut Solver<D3, Toy, Never>, order: &[usize]| {
+        let p = &mut s.pairs;
+        permute(&mut p.ij, order);
+        permute(&mut p.class, order);
+        permute(&mut p.normal, order);
+        permute(&mut p.sigma, order);
+        permute(&mut p.tau, order);
+        permute(&mut p.couple, order);
+        permute(&mut p.lever, order);
+        permute(&mut p.dist, order);
+        permute(&mut p.active, order);
+        s.incidence = Incidence::new(s.automata.len(), &s.pairs.ij);
+    };
+    // Reversed, each automaton's pairs as the first end come just before a pair that has
+    // it as the second end, also across the tasks' boundaries.
+    let reversed: Vec<usize> = (0..s.pairs.len()).rev().collect();
+    reorder(&mut s, &reversed);
+    check(&mut s, "3D, pairs in reverse order");
     let mut rnd = uniform(7);
     let mut order: Vec<usize> = (0..s.pairs.len()).collect();
     for k in (1..order.len()).rev() {
         let r = ((rnd() + 0.5) * (k + 1) as Real) as usize;
         order.swap(k, r.min(k));
     }
-    let p = &mut s.pairs;
-    permute(&mut p.ij, &order);
-    permute(&mut p.class, &order);
-    permute(&mut p.normal, &order);
-    permute(&mut p.sigma, &order);
-    permute(&mut p.tau, &order);
-    permute(&mut p.couple, &order);
-    permute(&mut p.lever, &order);
-    permute(&mut p.dist, &order);
-    permute(&mut p.active, &order);
-    s.incidence = Incidence::new(s.automata.len(), &s.pairs.ij);
+    reorder(&mut s, &order);
     check(&mut s, "3D, pairs in random order");
     let mut s = stepped_2d(80, 60, 1, false, Lanes::Wide);
     check(&mut s, "2D");
