@@ -114,34 +114,31 @@ impl<'a, D: Dim> Targets<'a, D> {
         lo: usize,
         hi: usize,
     ) -> Ends<'a, D> {
+        /// `lo..hi` of `s` when `on`, else nothing.
+        ///
+        /// # Safety
+        /// As [`DisjointSlice::range`].
+        unsafe fn part<'a, T>(
+            s: &DisjointSlice<'a, T>,
+            on: bool,
+            lo: usize,
+            hi: usize,
+        ) -> &'a mut [T] {
+            // SAFETY: the caller's contract.
+            if on {
+                unsafe { s.range(lo, hi) }
+            } else {
+                &mut []
+            }
+        }
         // SAFETY: disjoint from the other ranges of the pass (the caller's contract).
         unsafe {
             Ends {
-                force: if FORCES {
-                    self.force.range(lo, hi)
-                } else {
-                    &mut []
-                },
-                torque: if FORCES {
-                    self.torque.range(lo, hi)
-                } else {
-                    &mut []
-                },
-                stress: if STRESS {
-                    self.stress.range(lo, hi)
-                } else {
-                    &mut []
-                },
-                pivot: if STRESS {
-                    self.pivot.range(lo, hi)
-                } else {
-                    &mut []
-                },
-                inv_volume: if STRESS {
-                    self.inv_volume.range(lo, hi)
-                } else {
-                    &mut []
-                },
+                force: part(&self.force, FORCES, lo, hi),
+                torque: part(&self.torque, FORCES, lo, hi),
+                stress: part(&self.stress, STRESS, lo, hi),
+                pivot: part(&self.pivot, STRESS, lo, hi),
+                inv_volume: part(&self.inv_volume, STRESS, lo, hi),
             }
         }
     }
