@@ -69,15 +69,16 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             ("pairs.active", cap(&p.active)),
             (
                 "incidence",
-                cap(&self.incidence.offsets)
-                    + cap(&self.incidence.entries)
-                    + cap(&self.incidence.spans),
+                cap(&self.incidence.offsets) + cap(&self.incidence.entries),
             ),
             ("boundary groups", bcs),
             ("split constants", cap(&self.consts)),
             ("pivot scratch", self.pivot_work.heap_bytes()),
             ("plastic scratch", self.plastic_work.heap_bytes()),
-            ("scatter scratch", cap(&self.inv_volume)),
+            (
+                "scatter scratch",
+                cap(&self.inv_volume) + self.scatter_plan.heap_bytes(),
+            ),
             (
                 "boundary masks",
                 cap(&self.prescribed) + cap(&self.rotation_fixed) + cap(&self.external_force),

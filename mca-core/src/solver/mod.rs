@@ -129,6 +129,9 @@ pub struct Solver<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D> = Nev
     // Inverse automaton volumes of the stress scatter, 1/m^3 (scratch, kept between
     // steps; empty until a stress scatter).
     inv_volume: Vec<Real>,
+    // The pairs each task of the scatter walks (rebuilt when the incidence or the
+    // thread count changes).
+    scatter_plan: scatter::ScatterPlan,
     // Per-chunk damping and external work of the second half kick (scratch).
     chunk_pairs: Vec<[Real; 2]>,
     // Velocity-condition masks: per automaton and component, the condition index + 1.
@@ -263,6 +266,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             stress_current: !Self::STRESS_ON_DEMAND,
             chunk_sums: Vec::new(),
             inv_volume: Vec::new(),
+            scatter_plan: Default::default(),
             chunk_pairs: Vec::new(),
             prescribed: vec![[0; 3]; n],
             rotation_fixed: vec![false; n],

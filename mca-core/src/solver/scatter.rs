@@ -1,18 +1,17 @@
 //! Step 8 by pairs: the internal forces and torques (formulation 7.1) computed once per
 //! pair and added to both its automata, instead of once per side through the incidence.
 //!
-//! Each task owns a contiguous range of automata and walks, in pair order, the pairs of
-//! the range's span ([`Incidence::pair_span`]), adding each pair to whichever of its ends
-//! the range owns. An automaton's incidence lists its pairs in pair order, so every
+//! Each task owns a contiguous run of automata and walks, in pair order, every pair that
+//! has an end among them, adding the pair to whichever of its ends it owns
+//! ([`ScatterPlan`]). An automaton's incidence lists its pairs in pair order, so every
 //! automaton sums the same terms in the same order as the gather through the incidence:
 //! the results are the gather's bits, on any number of threads. A pair whose ends lie in
-//! two ranges is computed by both tasks; with contiguous lattice numbering those are the
-//! pairs across one layer per task boundary.
+//! two tasks' runs is computed by both.
 
 use super::gather::finish_stress;
 use super::pair_class::PairConstants;
 use super::par::DisjointSlice;
-use super::state::{zz_of, Pairs, SPAN_BLOCK};
+use super::state::{zz_of, Incidence, Pairs};
 use super::Solver;
 use crate::math::{Dim, Real, VectorSpace};
 use crate::response::ResponseFunction;
@@ -50,9 +49,12 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         if n == 0 {
             return;
         }
-        let blocks = n.div_ceil(SPAN_BLOCK);
-        let tasks = rayon::current_num_threads().clamp(1, blocks);
-        let per = blocks.div_ceil(tasks) * SPAN_BLOCK;
+        let tasks = rayon::current_num_threads().clamp(1, n.div_ceil(BLOCK));
+        if !self.scatter_plan.fits(inc, tasks) {
+            self.scatter_plan = ScatterPlan::new(inc, &p.ij, tasks);
+        }
+        let plan = &self.scatter_plan;
+        let per = plan.per;
         if STRESS {
             self.inv_volume.resize(n, 0.0);
         }
@@ -73,8 +75,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     *iv = 1.0 / volume[lo + l];
                 }
             }
-            let span = inc.pair_span(lo, hi, p.ij.len());
-            scatter_range::<D, STRESS, FORCES>(p, uniform, lo, hi - lo, &mut ends, span);
+            let (incoming, rest) = (&plan.incoming[t], plan.rest[t].clone());
+            let walk = incoming.iter().map(|&k| k as usize).chain(rest);
+            scatter_range::<D, STRESS, FORCES>(p, uniform, lo, hi - lo, &mut ends, walk);
             if STRESS {
                 for (l, (s, pivot)) in ends.stress.iter_mut().zip(&mut *ends.pivot).enumerate() {
                     *pivot = finish_stress::<D>(s, zz_of(sigma_zz, lo + l), mode);
@@ -144,20 +147,20 @@ impl<'a, D: Dim> Targets<'a, D> {
     }
 }
 
-/// Adds the pairs `span` (which must hold all pairs of the automata `lo..lo + len`, in
-/// pair order) to those automata's `ends`, from zero.
+/// Adds the pairs `walk` (which must hold all pairs of the automata `lo..lo + len`, in
+/// increasing order) to those automata's `ends`, from zero.
 fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
     p: &Pairs<D>,
     uniform: Option<&PairConstants>,
     lo: usize,
     len: usize,
     ends: &mut Ends<'_, D>,
-    span: Range<usize>,
+    walk: impl Iterator<Item = usize>,
 ) {
     ends.force.fill(D::Vector::zero());
     ends.torque.fill(D::AngVector::zero());
     ends.stress.fill(D::Sym::default());
-    for k in span {
+    for k in walk {
         let [i, j] = p.ij[k];
         // Local indices; an end outside the range wraps to a large value.
         let (li, lj) = ((i as usize).wrapping_sub(lo), (j as usize).wrapping_sub(lo));
@@ -195,5 +198,70 @@ fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
                 ends.torque[lj] += D::cross(&(n * (p.dist[k] - p.lever[k])), &st) - p.couple[k];
             }
         }
+    }
+}
+
+/// Automata per block: a task's run of automata is a whole number of blocks.
+pub(super) const BLOCK: usize = 2048;
+
+/// The pairs each task of the scatter walks, for one incidence and task count.
+#[derive(Clone, Debug, Default)]
+pub(super) struct ScatterPlan {
+    /// The incidence (its [`Incidence::id`]) and the task count the plan is for; `None`
+    /// for no plan.
+    key: Option<(u64, usize)>,
+    /// Automata per task (the last task takes the rest).
+    per: usize,
+    /// Per task: the pairs with an end among its automata that come before the first pair
+    /// whose first end is among them, in pair order (the pairs coming in from the tasks
+    /// before, however the automata are numbered).
+    incoming: Vec<Vec<u32>>,
+    /// Per task: the pair range from that first pair to the task's last pair, walked in
+    /// full (pairs without an end among its automata are skipped there).
+    rest: Vec<Range<usize>>,
+}
+
+impl ScatterPlan {
+    /// Whether the plan is the one for `inc` and `tasks` tasks.
+    pub(super) fn fits(&self, inc: &Incidence, tasks: usize) -> bool {
+        self.key == Some((inc.id(), tasks))
+    }
+
+    /// The plan of `tasks` tasks over the automata of `inc`, whose pairs are `ij`.
+    pub(super) fn new(inc: &Incidence, ij: &[[u32; 2]], tasks: usize) -> Self {
+        let n = inc.offsets.len().saturating_sub(1);
+        let blocks = n.div_ceil(BLOCK).max(1);
+        let per = blocks.div_ceil(tasks.clamp(1, blocks)) * BLOCK;
+        let (incoming, rest): (Vec<Vec<u32>>, Vec<Range<usize>>) = (0..n.div_ceil(per))
+            .into_par_iter()
+            .map(|t| {
+                let (lo, hi) = (t * per, n.min((t + 1) * per));
+                let pairs = || (lo..hi).flat_map(|a| inc.of(a).iter().map(|&e| (e >> 1) as usize));
+                let first_own = pairs()
+                    .filter(|&k| (lo..hi).contains(&(ij[k][0] as usize)))
+                    .min();
+                let last = pairs().max().map_or(0, |k| k + 1);
+                let start = first_own.unwrap_or(last);
+                let mut incoming: Vec<u32> =
+                    pairs().filter(|&k| k < start).map(|k| k as u32).collect();
+                incoming.sort_unstable();
+                incoming.dedup();
+                (incoming, start..last)
+            })
+            .unzip();
+        ScatterPlan {
+            key: Some((inc.id(), tasks)),
+            per,
+            incoming,
+            rest,
+        }
+    }
+
+    /// Heap bytes, bytes.
+    pub(super) fn heap_bytes(&self) -> usize {
+        let lists: usize = self.incoming.iter().map(|v| v.capacity() * 4).sum();
+        lists
+            + self.incoming.capacity() * size_of::<Vec<u32>>()
+            + self.rest.capacity() * size_of::<Range<usize>>()
     }
 }

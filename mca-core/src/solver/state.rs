@@ -133,14 +133,10 @@ pub struct Incidence {
     pub offsets: Vec<u32>,
     /// `2 * pair + side`.
     pub entries: Vec<u32>,
-    /// The pairs of each block of [`SPAN_BLOCK`] automata lie in `lo..hi` (`[0, 0]` for a
-    /// block without pairs): the pair range a scatter over those automata walks
-    /// ([`Incidence::pair_span`]).
-    pub spans: Vec<[u32; 2]>,
+    /// Identity of this incidence: a number that [`Incidence::new`] gives each one it
+    /// builds (a clone keeps it), so that plans made from it can tell it apart.
+    id: u64,
 }
-
-/// Automata per entry of [`Incidence::spans`].
-pub const SPAN_BLOCK: usize = 2048;
 
 impl Incidence {
     /// Builds the incidence of `ij` on `n` automata.
@@ -163,45 +159,17 @@ impl Incidence {
                 fill[a] += 1;
             }
         }
-        let spans = (0..n.div_ceil(SPAN_BLOCK))
-            .map(|b| {
-                let rows =
-                    offsets[b * SPAN_BLOCK] as usize..offsets[n.min((b + 1) * SPAN_BLOCK)] as usize;
-                // Each row lists its pairs in increasing order, but rows of one block
-                // interleave, so the span is the extremes over all entries of the block.
-                entries[rows]
-                    .iter()
-                    .map(|e| e >> 1)
-                    .fold(None, |span: Option<[u32; 2]>, k| match span {
-                        None => Some([k, k + 1]),
-                        Some([lo, hi]) => Some([lo.min(k), hi.max(k + 1)]),
-                    })
-                    .unwrap_or([0, 0])
-            })
-            .collect();
+        static BUILT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         Incidence {
             offsets,
             entries,
-            spans,
+            id: BUILT.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
     }
 
-    /// The range of pair indices that holds every pair of the automata `lo..hi`: the
-    /// union of the block spans, or all `pairs` when the spans do not describe this many
-    /// automata.
-    pub fn pair_span(&self, lo: usize, hi: usize, pairs: usize) -> std::ops::Range<usize> {
-        let automata = self.offsets.len().saturating_sub(1);
-        if self.spans.len() != automata.div_ceil(SPAN_BLOCK) || hi > automata {
-            return 0..pairs;
-        }
-        self.spans[lo / SPAN_BLOCK..hi.div_ceil(SPAN_BLOCK)]
-            .iter()
-            .filter(|s| s[1] > s[0])
-            .fold(None, |span: Option<(usize, usize)>, s| {
-                let (a, b) = (s[0] as usize, s[1] as usize);
-                Some(span.map_or((a, b), |(lo, hi)| (lo.min(a), hi.max(b))))
-            })
-            .map_or(0..0, |(a, b)| a..b.min(pairs))
+    /// The identity of this incidence (0 for the default, empty one).
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// The entries of automaton `a`.

@@ -398,7 +398,9 @@ fn scattered_forces_are_the_gather_bits_on_any_thread_count() {
             au.stress.iter_mut().for_each(|x| *x = D::Sym::default());
             au.pivot.iter_mut().for_each(|p| *p = 0.0);
         };
-        for threads in 1..=3 {
+        // Starting on the thread count the last check ended on, so that a plan kept from
+        // a changed incidence would be used.
+        for threads in [3, 1, 2, 3] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -435,7 +437,7 @@ fn scattered_forces_are_the_gather_bits_on_any_thread_count() {
     }
     // More than two blocks of automata, so two and three tasks have boundaries.
     let mut s = stepped(18, 1, false, Never);
-    assert!(s.automata.len() > 2 * super::state::SPAN_BLOCK);
+    assert!(s.automata.len() > 2 * super::scatter::BLOCK);
     check(&mut s, "3D");
     for k in (0..s.pairs.len()).step_by(7) {
         s.pairs.active[k] = false;

@@ -17,7 +17,8 @@ pub struct Timers {
     pub plastic: f64,
     /// Switching and contacts.
     pub switching: f64,
-    /// Force, torque and stress gather.
+    /// Force, torque and stress sums of the step (scattered from the pairs; the name
+    /// is kept for the readers of the phase table).
     pub gather: f64,
     /// Integration, damping and boundary conditions.
     pub integrate: f64,
