@@ -1,5 +1,6 @@
-//! Step 8 by pairs: the internal forces and torques (formulation 7.1) computed once per
-//! pair and added to both its automata, instead of once per side through the incidence.
+//! Step 8 by pairs: the internal forces and torques (formulation 7.1) and the average
+//! stresses (5.1) computed once per pair and added to both its automata, instead of once
+//! per side through the incidence.
 //!
 //! Each task owns a contiguous run of automata and walks, in pair order, every pair that
 //! has an end among them, adding the pair to whichever of its ends it owns
