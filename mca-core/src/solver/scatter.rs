@@ -22,19 +22,19 @@ use std::ops::Range;
 
 impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// Internal forces and torques of every automaton, scattered from the pairs (the
-    /// values of [`Solver::gather_forces`]).
+    /// values of the gather through the incidence, `Solver::gather_forces`).
     pub(super) fn scatter_forces(&mut self) {
         self.scatter::<false, true>();
     }
 
     /// Internal forces and torques, average stresses and pivots of every automaton,
-    /// scattered from the pairs (the values of [`Solver::gather`]).
+    /// scattered from the pairs (the values of `Solver::gather`).
     pub(super) fn scatter_all(&mut self) {
         self.scatter::<true, true>();
     }
 
     /// Average stresses and pivots of every automaton, scattered from the pairs (the
-    /// values of [`Solver::gather_stress`]).
+    /// values of `Solver::gather_stress`).
     pub(super) fn scatter_stress(&mut self) {
         self.scatter::<true, false>();
     }

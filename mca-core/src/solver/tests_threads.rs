@@ -376,9 +376,9 @@ fn forces_of_a_partly_yielding_step_are_those_of_a_fresh_gather() {
 
 /// The forces, torques, average stresses and pivots scattered from the pairs are the
 /// bits of the gather through the incidence, on one to three threads: on a stepped 3D
-/// block (all pairs alike), with
-/// some pairs transmitting no force, with the pairs in a random order (so that each
-/// task's pair span reaches across the whole list), and on a 2D block.
+/// block (all pairs alike), with some pairs transmitting no force, with the pairs
+/// reversed and in a random order (so that the tasks' incoming pairs are spread over the
+/// whole list), and on a 2D block.
 #[test]
 fn scattered_forces_are_the_gather_bits_on_any_thread_count() {
     fn check<D: Dim, S: SwitchingCriterion<D>>(s: &mut Solver<D, Toy, S>, what: &str) {
