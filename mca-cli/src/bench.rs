@@ -104,6 +104,9 @@ enum Model {
     Elastic,
     Plastic,
     PlasticInf,
+    /// The elastic-plastic block yielding only in a band of a softer alloy along the
+    /// loaded face (a twentieth of the block): the corrector's cost for a plastic zone.
+    PlasticZone,
     /// Elastic with a tension cut-off above the load and the new-contact search on: the
     /// cost of switching and of the search's rebuild check on an intact block.
     Fracture,
@@ -115,6 +118,7 @@ impl Model {
             Model::Elastic => "elastic",
             Model::Plastic => "plastic",
             Model::PlasticInf => "plastic-inf",
+            Model::PlasticZone => "plastic-zone",
             Model::Fracture => "fracture",
         }
     }
@@ -122,7 +126,7 @@ impl Model {
 
 /// The scene of a run: a block of about `target` automata.
 fn scene(spec: &Spec) -> Result<Scene> {
-    let plastic = if spec.model == Model::Plastic {
+    let plastic = if matches!(spec.model, Model::Plastic | Model::PlasticZone) {
         "yield_stress = 20e6\nhardening = { kind = \"linear\", slope = 1e9, slope_kind = \"plastic\" }\n"
     } else {
         ""
@@ -135,13 +139,13 @@ fn scene(spec: &Spec) -> Result<Scene> {
     } else {
         String::new()
     };
-    let (header, lattice, shape, free) = if spec.dim == 3 {
+    let (header, lattice, l, free) = if spec.dim == 3 {
         // FCC: sqrt(2) automata per d^3.
         let l = (spec.target as f64 / 2f64.sqrt()).cbrt().round() * SPACING;
         (
             "dimension = 3",
             "fcc",
-            format!("{{ type = \"box\", lo = [0.0, 0.0, 0.0], hi = [{l:e}, {l:e}, {l:e}] }}"),
+            l,
             ["\"free\", 0.0, \"free\"", "\"free\", 1.0, \"free\""],
         )
     } else {
@@ -150,13 +154,32 @@ fn scene(spec: &Spec) -> Result<Scene> {
         (
             "dimension = 2\nmode = \"plane-strain\"",
             "hex",
-            format!("{{ type = \"box\", lo = [0.0, 0.0], hi = [{l:e}, {l:e}] }}"),
+            l,
             ["\"free\", 0.0", "\"free\", 1.0"],
         )
     };
+    let zone = if spec.model == Model::PlasticZone {
+        // The band: the top twentieth of the block (`y` is the block's second axis).
+        let (lo, hi) = (
+            box_corner(spec.dim, [0.0, 0.95 * l]),
+            box_corner(spec.dim, [l, l]),
+        );
+        format!(
+            "[[material]]\nname = \"soft\"\nyoung = 70e9\npoisson = 0.3\ndensity = 2700.0\n\
+             yield_stress = 2e6\nhardening = {{ kind = \"linear\", slope = 1e9, slope_kind = \"plastic\" }}\n\n\
+             [[region]]\nmaterial = \"soft\"\nshape = {{ type = \"box\", lo = {lo}, hi = {hi} }}\n\n"
+        )
+    } else {
+        String::new()
+    };
+    let shape = format!(
+        "{{ type = \"box\", lo = {}, hi = {} }}",
+        box_corner(spec.dim, [0.0, 0.0]),
+        box_corner(spec.dim, [l, l])
+    );
     let text = format!(
         "[scene]\nname = \"bench\"\n{header}\n\n\
-         [[material]]\nname = \"al\"\nyoung = 70e9\npoisson = 0.3\ndensity = 2700.0\n{plastic}\n\
+         [[material]]\nname = \"al\"\nyoung = 70e9\npoisson = 0.3\ndensity = 2700.0\n{plastic}\n{zone}\
          [lattice]\nkind = \"{lattice}\"\nspacing = {SPACING:e}\n\n\
          [specimen]\nshape = {shape}\n\n\
          [[group]]\nname = \"bottom\"\nside = \"y-min\"\n\n[[group]]\nname = \"top\"\nside = \"y-max\"\n\n\
@@ -166,6 +189,16 @@ fn scene(spec: &Spec) -> Result<Scene> {
         free[0], free[1]
     );
     toml::from_str(&text).map_err(|e| anyhow!("bench scene: {e}"))
+}
+
+/// A corner of a box in a bench scene, m: `[x, y]` in 2D; in 3D `z` is `x` (the blocks
+/// are cubes of side `l`, from the origin).
+fn box_corner(dim: u8, [x, y]: [f64; 2]) -> String {
+    if dim == 3 {
+        format!("[{x:e}, {y:e}, {x:e}]")
+    } else {
+        format!("[{x:e}, {y:e}]")
+    }
 }
 
 /// Steps of a run: about `work` automaton-steps, at least 5.
@@ -240,7 +273,9 @@ fn run_dim<D: SceneDim>(spec: &Spec, work: f64) -> Result<BenchRun> {
             spec,
             work,
         ),
-        Model::Plastic | Model::PlasticInf => time(&b, plastic_model(&b)?, Never, spec, work),
+        Model::Plastic | Model::PlasticInf | Model::PlasticZone => {
+            time(&b, plastic_model(&b)?, Never, spec, work)
+        }
         Model::Fracture => time(
             &b,
             LinearElastic::new(b.materials.clone())?,
@@ -299,9 +334,9 @@ fn specs(quick: bool, threads: &[usize]) -> Vec<Spec> {
             }
         }
     }
-    // What the elastic path would pay for the plastic code, and for switching with the
-    // new-contact search.
-    for model in [Model::PlasticInf, Model::Fracture] {
+    // What the elastic path would pay for the plastic code, what a plastic zone costs,
+    // and what switching with the new-contact search costs.
+    for model in [Model::PlasticInf, Model::PlasticZone, Model::Fracture] {
         v.push(Spec {
             model,
             dim: 3,

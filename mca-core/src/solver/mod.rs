@@ -32,6 +32,7 @@ mod pivot_history;
 mod plastic;
 mod plastic_split;
 mod plastic_split_lanes;
+mod plastic_zone;
 mod prefetch;
 pub mod rigid;
 mod scatter;

@@ -77,6 +77,7 @@ use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
 use super::config::PlasticIteration;
+use super::plastic_zone::{HotChunks, Reach};
 
 /// The last two corrector passes of an automaton, for the Anderson mixing of its
 /// factor `M`: the last pass first, then the pass before. 40 bytes.
@@ -159,6 +160,11 @@ pub(super) struct PlasticWork<St> {
     /// Per chunk: the largest residual and the five sums of the Anderson coefficients
     /// (`df_1.f`, `df_1.df_1`, `df_1.df_2`, `df_2.df_2`, `df_2.f`).
     pub(super) residual: Vec<[Real; 6]>,
+    /// The chunks of pairs or automata a pass visits (the plastic zone's).
+    pub(super) zone: HotChunks,
+    /// Whether passes skip the chunks outside the plastic zone (off only to test that
+    /// the skip changes nothing).
+    pub(super) skip_cold: bool,
     /// Pass-0 factor `M_0` of each owned automaton in this step.
     pub(super) m0: Vec<Real>,
     /// Per owned automaton: the ratio `(1 - M) / (1 - M_0)` of its converged to its
@@ -184,6 +190,8 @@ impl<St: Copy + Default> PlasticWork<St> {
             affected: vec![false; n],
             yielded: vec![false; n],
             residual: Vec::with_capacity(n.div_ceil(CHUNK)),
+            zone: HotChunks::default(),
+            skip_cold: true,
             m0: vec![1.0; n],
             return_ratio: vec![1.0; n],
         }
@@ -244,6 +252,7 @@ impl<St: Copy + Default> PlasticWork<St> {
             + cap(&self.affected)
             + cap(&self.yielded)
             + cap(&self.residual)
+            + self.zone.heap_bytes()
             + cap(&self.m0)
             + cap(&self.return_ratio)
     }
@@ -431,6 +440,14 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let au = &mut self.automata;
         let w = &mut self.plastic_work;
         let owned = au.owned;
+        // Only the chunks of automata with a pair to a yielded automaton have one.
+        if w.skip_cold {
+            let yielded = &w.yielded;
+            w.zone
+                .mark(au.len(), au.len(), inc, p, Reach::Ends, |a| yielded[a]);
+        }
+        let zone = &w.zone;
+        let skip = w.skip_cold;
         let response = &self.response;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         let (material, rf) = (&au.material, &au.return_factor);
@@ -449,6 +466,10 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .into_par_iter()
             .enumerate()
             .map(|(c, (stress, pivot, state, affected, next))| {
+                if skip && !zone.visits(c) {
+                    affected.fill(false);
+                    return [0.0; 6];
+                }
                 let base = c * CHUNK;
                 let (mut worst, mut ff, mut dd): (Real, Real, Real) = (0.0, 0.0, 0.0);
                 let (mut a12, mut a22, mut b2): (Real, Real, Real) = (0.0, 0.0, 0.0);

@@ -15,6 +15,7 @@
 use super::pair_num::PairNum;
 use super::par::{ordered_sum, CHUNK};
 use super::plastic_split_lanes as lanes;
+use super::plastic_zone::Reach;
 use super::update::{couple_increment, normal_increment};
 use super::update_lanes::Shared as UpdateInputs;
 use super::Solver;
@@ -34,6 +35,23 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let consts = &self.consts;
         let rf = &au.return_factor;
         let w = &mut self.plastic_work;
+        // Only the chunks of pairs with an end of `M < 1` now or in the current split
+        // have a pair to re-split.
+        let skip = w.skip_cold;
+        if skip {
+            let next = &w.next;
+            let in_zone = |a: usize| !(next[a].0 >= 1.0 && rf[a] >= 1.0);
+            let pairs = self.pairs.len();
+            w.zone.mark(
+                au.len(),
+                pairs,
+                &self.incidence,
+                &self.pairs,
+                Reach::Pairs,
+                in_zone,
+            );
+        }
+        let zone = &w.zone;
         let p = &mut self.pairs;
         let (ij, active, class, rows) = (&p.ij, &p.active, &p.class, p.classes.rows());
         let (pivot3, next) = (&w.pivot3, &w.next);
@@ -80,6 +98,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .map(|(chunk, (sigma, lever, tau, couple))| {
                 let base = chunk * CHUNK;
                 let mut work = 0.0;
+                if skip && !zone.visits(chunk) {
+                    return work;
+                }
                 let mut done = 0;
                 if let Some(shared) = &lanes {
                     if let (Some(tau), Some(couple)) = (D::xyz_mut(tau), D::ang_xyz_mut(couple)) {

@@ -7,27 +7,36 @@ use crate::math::{SymTensor, D2, D3};
 use crate::switching::PairView;
 
 /// Elastic response with a toy radial return (`M = min(1, k / |dev s|)`), so the plastic
-/// passes run too.
+/// passes run too; material 1 yields at a lower `k`, so a zone of it yields alone.
 struct Toy {
     e: IsotropicElastic,
     plastic: bool,
+}
+
+/// The toy's `k`: material 1 yields first.
+fn toy_yield(id: u16) -> Real {
+    if id == 1 {
+        2e4
+    } else {
+        2e5
+    }
 }
 impl<D: Dim> ResponseFunction<D> for Toy {
     type State = Real;
     const HAS_CORRECTION: bool = true;
     fn materials(&self) -> usize {
-        1
+        2
     }
     fn elastic(&self, _id: u16) -> &IsotropicElastic {
         &self.e
     }
-    fn return_factor(&self, _id: u16, trial: &D::Sym, state: &mut Real, _dt: Real) -> Real {
+    fn return_factor(&self, id: u16, trial: &D::Sym, state: &mut Real, _dt: Real) -> Real {
         if !self.plastic {
             return 1.0;
         }
         let dev = trial.deviator();
         let j = SymTensor::norm(&dev);
-        let k = 2e5;
+        let k = toy_yield(id);
         if j > k {
             *state += 1.0;
             k / j
@@ -265,6 +274,59 @@ fn pair_passes_in_lanes_are_bit_identical() {
         assert!(a.pairs.tau.iter().any(|t| t.norm() > 0.0));
         assert!(a.pairs.couple.iter().any(|t| t.norm() > 0.0));
         assert_same_bits(&a, &b, &format!("n = {n}, plastic = {plastic}"));
+    }
+}
+
+/// A corrector pass that skips the chunks outside the plastic zone changes nothing: a
+/// block that yields only in a patch of material 1 (slowly moving, so the rest stays
+/// elastic) gives the same bits with and without the skip, on one and two threads.
+#[test]
+fn skipping_the_chunks_outside_the_plastic_zone_changes_nothing() {
+    let run = |skip: bool, threads: usize| {
+        let mut packing = block(18, 1e-3);
+        // Part of the sixth layer in `z`, at the end of the first chunk of automata, so
+        // that automata of the second chunk have a pair to it (only as its `j` end).
+        let corner =
+            |p: &<D3 as Dim>::Vector| p.x < 5.5e-3 && p.y > 6.5e-3 && (p.z - 5e-3).abs() < 0.5e-3;
+        for (m, p) in packing.materials.iter_mut().zip(&packing.positions) {
+            *m = u16::from(corner(p));
+        }
+        let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
+        let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
+        let toy = Toy { e, plastic: true };
+        let mut s: Solver<D3, Toy> = Solver::new(&packing, toy, Never, cfg).unwrap();
+        s.plastic_work.skip_cold = skip;
+        let mut rnd = uniform(99);
+        for a in 0..s.automata.len() {
+            s.automata.vel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 0.01;
+            s.automata.angvel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 10.0;
+        }
+        run_on(threads, &mut s, 30);
+        s
+    };
+    let plain = run(false, 1);
+    let zone: Vec<bool> = plain.automata.state.iter().map(|&x| x > 0.0).collect();
+    let yielded = zone.iter().filter(|&&z| z).count();
+    let outside = zone
+        .iter()
+        .zip(&plain.automata.material)
+        .filter(|(&z, &m)| z && m != 1)
+        .count();
+    assert!(
+        yielded > 0 && outside == 0,
+        "{yielded} yielded, {outside} outside the patch"
+    );
+    assert!(plain.timers.max_plastic_passes >= 2);
+    for threads in [1, 2] {
+        let skipped = run(true, threads);
+        let hot = &skipped.plastic_work.zone.hot;
+        let cold = hot.iter().filter(|&&h| !h).count();
+        assert!(
+            cold > 0 && cold < hot.len(),
+            "{cold} of {} chunks cold",
+            hot.len()
+        );
+        assert_same_bits(&plain, &skipped, &format!("skip, {threads} threads"));
     }
 }
 
