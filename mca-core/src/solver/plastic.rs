@@ -77,7 +77,7 @@ use crate::switching::SwitchingCriterion;
 use rayon::prelude::*;
 
 use super::config::PlasticIteration;
-use super::plastic_zone::{HotChunks, Reach};
+use super::plastic_zone::HotChunks;
 
 /// The last two corrector passes of an automaton, for the Anderson mixing of its
 /// factor `M`: the last pass first, then the pass before. 40 bytes.
@@ -440,14 +440,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let au = &mut self.automata;
         let w = &mut self.plastic_work;
         let owned = au.owned;
-        // Only the chunks of automata with a pair to a yielded automaton have one.
-        if w.skip_cold {
+        // The automata with a pair re-split in this step: marked from the yielded ones
+        // (with their chunks) in a small plastic zone; otherwise each checks its pairs.
+        let marked = w.skip_cold && {
             let yielded = &w.yielded;
-            w.zone
-                .mark(au.len(), au.len(), inc, p, Reach::Ends, |a| yielded[a]);
-        }
+            w.zone.mark_ends(inc, p, |a| yielded[a], &mut w.affected)
+        };
         let zone = &w.zone;
-        let skip = w.skip_cold;
         let response = &self.response;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
         let (material, rf) = (&au.material, &au.return_factor);
@@ -466,8 +465,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .into_par_iter()
             .enumerate()
             .map(|(c, (stress, pivot, state, affected, next))| {
-                if skip && !zone.visits(c) {
-                    affected.fill(false);
+                if marked && !zone.visits(c) {
                     return [0.0; 6];
                 }
                 let base = c * CHUNK;
@@ -477,11 +475,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let a = base + l;
                     // A pair has been re-split in this step when it transmits force and
                     // a side has yielded in a re-split.
-                    let hit = inc.of(a).iter().any(|&e| {
-                        let k = (e >> 1) as usize;
-                        let [i, j] = p.ij[k];
-                        p.active[k] && (yielded[i as usize] || yielded[j as usize])
-                    });
+                    let hit = marked && affected[l]
+                        || !marked
+                            && inc.of(a).iter().any(|&e| {
+                                let k = (e >> 1) as usize;
+                                let [i, j] = p.ij[k];
+                                p.active[k] && (yielded[i as usize] || yielded[j as usize])
+                            });
                     affected[l] = hit;
                     if !hit {
                         continue;

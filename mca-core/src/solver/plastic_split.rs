@@ -15,7 +15,6 @@
 use super::pair_num::PairNum;
 use super::par::{ordered_sum, CHUNK};
 use super::plastic_split_lanes as lanes;
-use super::plastic_zone::Reach;
 use super::update::{couple_increment, normal_increment};
 use super::update_lanes::Shared as UpdateInputs;
 use super::Solver;
@@ -42,14 +41,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let next = &w.next;
             let in_zone = |a: usize| !(next[a].0 >= 1.0 && rf[a] >= 1.0);
             let pairs = self.pairs.len();
-            w.zone.mark(
-                au.len(),
-                pairs,
-                &self.incidence,
-                &self.pairs,
-                Reach::Pairs,
-                in_zone,
-            );
+            w.zone.mark_pairs(au.len(), pairs, &self.incidence, in_zone);
         }
         let zone = &w.zone;
         let p = &mut self.pairs;

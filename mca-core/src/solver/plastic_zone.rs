@@ -1,7 +1,7 @@
-//! The plastic zone of a corrector pass, by chunks: which chunks of pairs can hold a
-//! pair to re-split and which chunks of automata an automaton with a re-split pair, so
-//! that a pass over a specimen that yields in a small zone skips the rest instead of
-//! checking every pair and automaton. A skipped chunk is one whose pass would change
+//! The plastic zone of a corrector pass: which chunks of pairs can hold a pair to
+//! re-split, and which automata (and their chunks) have a re-split pair, so that a pass
+//! over a specimen that yields in a small zone skips the rest instead of checking every
+//! pair and automaton. A skipped chunk is one whose pass would change
 //! nothing and add nothing (its sums are exactly 0), so the results are the same bits
 //! as without the skip (tested).
 
@@ -23,60 +23,75 @@ pub(super) struct HotChunks {
     pub(super) hot: Vec<bool>,
 }
 
-/// Which chunks a zone automaton makes hot.
-#[derive(Clone, Copy, Debug)]
-pub(super) enum Reach {
-    /// The chunks of its pairs (a re-split: every pair with an end in the zone).
-    Pairs,
-    /// The chunks of both ends of its pairs (a gather: every automaton with a pair
-    /// that has an end in the zone).
-    Ends,
-}
-
 impl HotChunks {
-    /// Marks the chunks that the zone `in_zone` of `n` automata reaches (`reach`) among
-    /// `len` items (pairs or automata) as hot, every chunk when the zone fills most of
-    /// the specimen.
-    ///
-    /// Parallel over the chunks of automata to find those holding a zone automaton;
-    /// the marking through the incidence of the zone automata is sequential.
-    pub(super) fn mark<D: Dim>(
+    /// Marks the chunks of `len` pairs with a pair of an automaton of the zone
+    /// `in_zone` (of `n` automata) as hot: those of a re-split. Every chunk is hot when
+    /// the zone fills most of the specimen.
+    pub(super) fn mark_pairs(
         &mut self,
         n: usize,
         len: usize,
         inc: &Incidence,
-        pairs: &Pairs<D>,
-        reach: Reach,
         in_zone: impl Fn(usize) -> bool + Sync,
     ) {
+        if !self.find_holding(n, &in_zone) {
+            self.hot.clear();
+            self.hot.resize(len.div_ceil(CHUNK), true);
+            return;
+        }
+        self.hot.clear();
+        self.hot.resize(len.div_ceil(CHUNK), false);
+        for a in zone_automata(&self.holds, n, &in_zone) {
+            for &e in inc.of(a) {
+                self.hot[(e >> 1) as usize / CHUNK] = true;
+            }
+        }
+    }
+
+    /// Marks which of the `n` automata have a pair that transmits force with an end in
+    /// the zone `in_zone`, into `marked`, and their chunks as hot: the automata of a
+    /// gather after a re-split. Returns false, marking nothing, when the zone fills most
+    /// of the specimen (every chunk is then hot and each automaton checks its pairs).
+    pub(super) fn mark_ends<D: Dim>(
+        &mut self,
+        inc: &Incidence,
+        pairs: &Pairs<D>,
+        in_zone: impl Fn(usize) -> bool + Sync,
+        marked: &mut [bool],
+    ) -> bool {
+        let n = marked.len();
+        self.hot.clear();
+        if !self.find_holding(n, &in_zone) {
+            self.hot.resize(n.div_ceil(CHUNK), true);
+            return false;
+        }
+        self.hot.resize(n.div_ceil(CHUNK), false);
+        marked.par_iter_mut().for_each(|m| *m = false);
+        for a in zone_automata(&self.holds, n, &in_zone) {
+            for &e in inc.of(a) {
+                let k = (e >> 1) as usize;
+                if pairs.active[k] {
+                    for end in pairs.ij[k] {
+                        marked[end as usize] = true;
+                        self.hot[end as usize / CHUNK] = true;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Finds the chunks of the `n` automata that hold one of the zone (in parallel);
+    /// returns whether they are few enough to mark through the incidence.
+    fn find_holding(&mut self, n: usize, in_zone: &(impl Fn(usize) -> bool + Sync)) -> bool {
         let chunks = n.div_ceil(CHUNK);
         self.holds.resize(chunks, false);
         self.holds
             .par_iter_mut()
             .enumerate()
-            .for_each(|(c, h)| *h = (c * CHUNK..n.min((c + 1) * CHUNK)).any(&in_zone));
+            .for_each(|(c, h)| *h = (c * CHUNK..n.min((c + 1) * CHUNK)).any(in_zone));
         let holding = self.holds.iter().filter(|&&h| h).count();
-        self.hot.clear();
-        if holding as f64 > MOSTLY_HOT * chunks as f64 {
-            self.hot.resize(len.div_ceil(CHUNK), true);
-            return;
-        }
-        self.hot.resize(len.div_ceil(CHUNK), false);
-        for (c, _) in self.holds.iter().enumerate().filter(|(_, &h)| h) {
-            for a in (c * CHUNK..n.min((c + 1) * CHUNK)).filter(|&a| in_zone(a)) {
-                for &e in inc.of(a) {
-                    let k = (e >> 1) as usize;
-                    match reach {
-                        Reach::Pairs => self.hot[k / CHUNK] = true,
-                        Reach::Ends => {
-                            let [i, j] = pairs.ij[k];
-                            self.hot[i as usize / CHUNK] = true;
-                            self.hot[j as usize / CHUNK] = true;
-                        }
-                    }
-                }
-            }
-        }
+        holding as f64 <= MOSTLY_HOT * chunks as f64
     }
 
     /// Heap bytes, bytes.
@@ -89,4 +104,17 @@ impl HotChunks {
     pub(super) fn visits(&self, c: usize) -> bool {
         self.hot.get(c).copied().unwrap_or(true)
     }
+}
+
+/// The automata of the zone `in_zone` (of `n`), in the chunks that `holds` one.
+fn zone_automata<'a>(
+    holds: &'a [bool],
+    n: usize,
+    in_zone: &'a impl Fn(usize) -> bool,
+) -> impl Iterator<Item = usize> + 'a {
+    holds
+        .iter()
+        .enumerate()
+        .filter(|(_, &h)| h)
+        .flat_map(move |(c, _)| (c * CHUNK..n.min((c + 1) * CHUNK)).filter(|&a| in_zone(a)))
 }
