@@ -475,13 +475,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                     let a = base + l;
                     // A pair has been re-split in this step when it transmits force and
                     // a side has yielded in a re-split.
-                    let hit = marked && affected[l]
-                        || !marked
-                            && inc.of(a).iter().any(|&e| {
-                                let k = (e >> 1) as usize;
-                                let [i, j] = p.ij[k];
-                                p.active[k] && (yielded[i as usize] || yielded[j as usize])
-                            });
+                    let hit = if marked {
+                        affected[l]
+                    } else {
+                        inc.of(a).iter().any(|&e| {
+                            let k = (e >> 1) as usize;
+                            let [i, j] = p.ij[k];
+                            p.active[k] && (yielded[i as usize] || yielded[j as usize])
+                        })
+                    };
                     affected[l] = hit;
                     if !hit {
                         continue;

@@ -1,9 +1,9 @@
 //! The plastic zone of a corrector pass: which chunks of pairs can hold a pair to
 //! re-split, and which automata (and their chunks) have a re-split pair, so that a pass
 //! over a specimen that yields in a small zone skips the rest instead of checking every
-//! pair and automaton. A skipped chunk is one whose pass would change
-//! nothing and add nothing (its sums are exactly 0), so the results are the same bits
-//! as without the skip (tested).
+//! pair and automaton. A skipped chunk is one whose pass would change nothing and add
+//! nothing (its sums are exactly 0), so the results are the same bits as without the
+//! skip (tested).
 
 use super::par::CHUNK;
 use super::state::{Incidence, Pairs};
@@ -34,13 +34,11 @@ impl HotChunks {
         inc: &Incidence,
         in_zone: impl Fn(usize) -> bool + Sync,
     ) {
-        if !self.find_holding(n, &in_zone) {
-            self.hot.clear();
-            self.hot.resize(len.div_ceil(CHUNK), true);
+        let few = self.find_holding(n, &in_zone);
+        self.reset(len, !few);
+        if !few {
             return;
         }
-        self.hot.clear();
-        self.hot.resize(len.div_ceil(CHUNK), false);
         for a in zone_automata(&self.holds, n, &in_zone) {
             for &e in inc.of(a) {
                 self.hot[(e >> 1) as usize / CHUNK] = true;
@@ -60,12 +58,11 @@ impl HotChunks {
         marked: &mut [bool],
     ) -> bool {
         let n = marked.len();
-        self.hot.clear();
-        if !self.find_holding(n, &in_zone) {
-            self.hot.resize(n.div_ceil(CHUNK), true);
+        let few = self.find_holding(n, &in_zone);
+        self.reset(n, !few);
+        if !few {
             return false;
         }
-        self.hot.resize(n.div_ceil(CHUNK), false);
         marked.par_iter_mut().for_each(|m| *m = false);
         for a in zone_automata(&self.holds, n, &in_zone) {
             for &e in inc.of(a) {
@@ -92,6 +89,12 @@ impl HotChunks {
             .for_each(|(c, h)| *h = (c * CHUNK..n.min((c + 1) * CHUNK)).any(in_zone));
         let holding = self.holds.iter().filter(|&&h| h).count();
         holding as f64 <= MOSTLY_HOT * chunks as f64
+    }
+
+    /// One flag `hot` per chunk of `len` items.
+    fn reset(&mut self, len: usize, hot: bool) {
+        self.hot.clear();
+        self.hot.resize(len.div_ceil(CHUNK), hot);
     }
 
     /// Heap bytes, bytes.
