@@ -19,8 +19,11 @@ const MOSTLY_HOT: f64 = 0.5;
 pub(super) struct HotChunks {
     /// Per chunk of [`CHUNK`] automata: whether it holds a zone automaton.
     holds: Vec<bool>,
-    /// Per chunk of [`CHUNK`] pairs or automata: whether the pass must visit it.
+    /// Per chunk of [`CHUNK`] pairs: whether the re-split must visit it.
     pub(super) hot: Vec<bool>,
+    /// Per chunk of [`CHUNK`] automata: whether it holds an automaton marked by the last
+    /// [`HotChunks::mark_ends`] (empty before the first: every chunk).
+    pub(super) ends: Vec<bool>,
 }
 
 impl HotChunks {
@@ -35,7 +38,7 @@ impl HotChunks {
         in_zone: impl Fn(usize) -> bool + Sync,
     ) {
         let few = self.find_holding(n, &in_zone);
-        self.reset(len, !few);
+        reset(&mut self.hot, len, !few);
         if !few {
             return;
         }
@@ -59,7 +62,7 @@ impl HotChunks {
     ) -> bool {
         let n = marked.len();
         let few = self.find_holding(n, &in_zone);
-        self.reset(n, !few);
+        reset(&mut self.ends, n, !few);
         if !few {
             return false;
         }
@@ -70,7 +73,7 @@ impl HotChunks {
                 if pairs.active[k] {
                     for end in pairs.ij[k] {
                         marked[end as usize] = true;
-                        self.hot[end as usize / CHUNK] = true;
+                        self.ends[end as usize / CHUNK] = true;
                     }
                 }
             }
@@ -91,22 +94,30 @@ impl HotChunks {
         holding as f64 <= MOSTLY_HOT * chunks as f64
     }
 
-    /// One flag `hot` per chunk of `len` items.
-    fn reset(&mut self, len: usize, hot: bool) {
-        self.hot.clear();
-        self.hot.resize(len.div_ceil(CHUNK), hot);
-    }
-
     /// Heap bytes, bytes.
     pub(super) fn heap_bytes(&self) -> usize {
-        self.holds.capacity() + self.hot.capacity()
+        self.holds.capacity() + self.hot.capacity() + self.ends.capacity()
     }
 
-    /// Whether chunk `c` must be visited (every chunk before the first marking).
+    /// Whether the re-split must visit chunk `c` of pairs (every chunk before the first
+    /// [`HotChunks::mark_pairs`]).
     #[inline]
     pub(super) fn visits(&self, c: usize) -> bool {
         self.hot.get(c).copied().unwrap_or(true)
     }
+
+    /// Whether chunk `c` of automata holds an automaton marked by the last
+    /// [`HotChunks::mark_ends`] (every chunk before the first).
+    #[inline]
+    pub(super) fn holds_end(&self, c: usize) -> bool {
+        self.ends.get(c).copied().unwrap_or(true)
+    }
+}
+
+/// One flag, `hot`, per chunk of `len` items.
+fn reset(flags: &mut Vec<bool>, len: usize, hot: bool) {
+    flags.clear();
+    flags.resize(len.div_ceil(CHUNK), hot);
 }
 
 /// The automata of the zone `in_zone` (of `n`), in the chunks that `holds` one.

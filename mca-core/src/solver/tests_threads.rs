@@ -326,6 +326,15 @@ fn skipping_the_chunks_outside_the_plastic_zone_changes_nothing() {
             "{cold} of {} chunks cold",
             hot.len()
         );
+        // The last gather marked the ends of a zone (which also limits the next
+        // passes' split records and mixing to their chunks).
+        let ends = &skipped.plastic_work.zone.ends;
+        let cold = ends.iter().filter(|&&h| !h).count();
+        assert!(
+            cold > 0 && cold < ends.len(),
+            "{cold} of {} chunks of automata without a marked end",
+            ends.len()
+        );
         assert_same_bits(&plain, &skipped, &format!("skip, {threads} threads"));
     }
 }
