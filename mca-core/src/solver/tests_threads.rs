@@ -319,22 +319,18 @@ fn skipping_the_chunks_outside_the_plastic_zone_changes_nothing() {
     assert!(plain.timers.max_plastic_passes >= 2);
     for threads in [1, 2] {
         let skipped = run(true, threads);
-        let hot = &skipped.plastic_work.zone.hot;
-        let cold = hot.iter().filter(|&&h| !h).count();
-        assert!(
-            cold > 0 && cold < hot.len(),
-            "{cold} of {} chunks cold",
-            hot.len()
-        );
-        // The last gather marked the ends of a zone (which also limits the next
-        // passes' split records and mixing to their chunks).
-        let ends = &skipped.plastic_work.zone.ends;
-        let cold = ends.iter().filter(|&&h| !h).count();
-        assert!(
-            cold > 0 && cold < ends.len(),
-            "{cold} of {} chunks of automata without a marked end",
-            ends.len()
-        );
+        // Some but not all chunks were skipped: of pairs by the last re-split, and of
+        // automata by the last gather (which also limits the next passes' split
+        // records and mixing to its chunks).
+        let zone = &skipped.plastic_work.zone;
+        for (flags, what) in [(&zone.hot, "pairs"), (&zone.ends, "automata")] {
+            let cold = flags.iter().filter(|&&h| !h).count();
+            assert!(
+                cold > 0 && cold < flags.len(),
+                "{cold} of {} chunks of {what} cold",
+                flags.len()
+            );
+        }
         assert_same_bits(&plain, &skipped, &format!("skip, {threads} threads"));
     }
 }
