@@ -165,12 +165,6 @@ pub(super) struct PlasticWork<St> {
     /// Whether passes skip the chunks outside the plastic zone (off only to test that
     /// the skip changes nothing).
     pub(super) skip_cold: bool,
-    /// Whether `next` may have changed outside the chunks of the ends that `zone` marked
-    /// last since the last [`PlasticWork::record_split`] (pass 0 sets every automaton's).
-    split_dense: bool,
-    /// Whether the last gather marked the automata with a re-split pair (`affected`)
-    /// and their chunks in `zone`, so that the other chunks have none.
-    ends_marked: bool,
     /// Pass-0 factor `M_0` of each owned automaton in this step.
     pub(super) m0: Vec<Real>,
     /// Per owned automaton: the ratio `(1 - M) / (1 - M_0)` of its converged to its
@@ -198,8 +192,6 @@ impl<St: Copy + Default> PlasticWork<St> {
             residual: Vec::with_capacity(n.div_ceil(CHUNK)),
             zone: HotChunks::default(),
             skip_cold: true,
-            split_dense: true,
-            ends_marked: false,
             m0: vec![1.0; n],
             return_ratio: vec![1.0; n],
         }
@@ -228,13 +220,11 @@ impl<St: Copy + Default> PlasticWork<St> {
     }
 
     /// Records the split just made with `next`: each automaton's `M` (into `rf`) and
-    /// `p_3`, and whether it has yielded in a re-split of this step. After the first
-    /// re-split of a step, only the chunks whose `next` may have changed (those of the
-    /// last gather's marked ends) are visited: the others would write what they hold.
+    /// `p_3`, and whether it has yielded in a re-split of this step. Only the chunks
+    /// whose `next` may have changed are visited (after the first re-split of a step,
+    /// those of the last gather's marked ends): the others would write what they hold.
     pub(super) fn record_split(&mut self, rf: &mut [Real]) {
         let next = &self.next;
-        let skip = self.skip_cold && !self.split_dense;
-        self.split_dense = false;
         let zone = &self.zone;
         (
             rf.par_chunks_mut(CHUNK),
@@ -244,7 +234,7 @@ impl<St: Copy + Default> PlasticWork<St> {
             .into_par_iter()
             .enumerate()
             .for_each(|(c, (rf, pivot3, yielded))| {
-                if skip && !zone.holds_end(c) {
+                if !zone.holds_end(c) {
                     return;
                 }
                 for l in 0..rf.len() {
@@ -386,7 +376,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let plastic = self.config.plastic;
         let predict = plastic.predict && plastic.max_passes > 1;
         let ratio = &w.return_ratio[..if predict { owned } else { 0 }];
-        w.split_dense = true;
+        // Pass 0 sets every automaton's `next`: the first split record visits them all.
+        w.zone.forget_ends();
         let any = (
             au.return_factor[..owned].par_chunks_mut(CHUNK),
             au.state[..owned].par_chunks_mut(CHUNK),
@@ -463,9 +454,6 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             let yielded = &w.yielded;
             w.zone.mark_ends(inc, p, |a| yielded[a], &mut w.affected)
         };
-        // Unmarked, any automaton's `next` may change below.
-        w.ends_marked = marked;
-        w.split_dense |= !marked;
         let zone = &w.zone;
         let response = &self.response;
         let (volume, sigma_zz) = (&au.volume, &au.sigma_zz);
@@ -485,7 +473,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .into_par_iter()
             .enumerate()
             .map(|(c, (stress, pivot, state, affected, next))| {
-                if marked && !zone.holds_end(c) {
+                if !zone.holds_end(c) {
                     return [0.0; 6];
                 }
                 let base = c * CHUNK;
@@ -621,8 +609,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let clock = w.pass_clock;
         let (affected, szz_trial) = (&w.affected, &w.szz_trial);
         let rf = &au.return_factor;
-        // Marked, the chunks without a marked end have no affected automaton.
-        let (marked, zone) = (w.ends_marked, &w.zone);
+        // The chunks without a marked end have no affected automaton.
+        let zone = &w.zone;
         (
             w.next[..owned].par_chunks_mut(CHUNK),
             w.history[..owned].par_chunks_mut(CHUNK),
@@ -630,7 +618,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             .into_par_iter()
             .enumerate()
             .for_each(|(c, (next, history))| {
-                if marked && !zone.holds_end(c) {
+                if !zone.holds_end(c) {
                     return;
                 }
                 let base = c * CHUNK;

@@ -22,7 +22,8 @@ pub(super) struct HotChunks {
     /// Per chunk of [`CHUNK`] pairs: whether the re-split must visit it.
     pub(super) hot: Vec<bool>,
     /// Per chunk of [`CHUNK`] automata: whether it holds an automaton marked by the last
-    /// [`HotChunks::mark_ends`] (empty before the first: every chunk).
+    /// [`HotChunks::mark_ends`] (all set when it marked nothing; empty, meaning every
+    /// chunk, before the first and after [`HotChunks::forget_ends`]).
     pub(super) ends: Vec<bool>,
 }
 
@@ -107,10 +108,17 @@ impl HotChunks {
     }
 
     /// Whether chunk `c` of automata holds an automaton marked by the last
-    /// [`HotChunks::mark_ends`] (every chunk before the first).
+    /// [`HotChunks::mark_ends`] (every chunk when it marked nothing, before the first and
+    /// after [`HotChunks::forget_ends`]).
     #[inline]
     pub(super) fn holds_end(&self, c: usize) -> bool {
         self.ends.get(c).copied().unwrap_or(true)
+    }
+
+    /// Forgets the marked ends: every chunk of automata holds one until the next
+    /// [`HotChunks::mark_ends`].
+    pub(super) fn forget_ends(&mut self) {
+        self.ends.clear();
     }
 }
 
