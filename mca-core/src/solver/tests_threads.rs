@@ -13,19 +13,19 @@ struct Toy {
     plastic: bool,
 }
 
-/// The toy's `k`: material 1 yields first.
+/// The toy's `k`: material 1 yields first, then material 2.
 fn toy_yield(id: u16) -> Real {
-    if id == 1 {
-        2e4
-    } else {
-        2e5
+    match id {
+        1 => 2e4,
+        2 => 3e4,
+        _ => 2e5,
     }
 }
 impl<D: Dim> ResponseFunction<D> for Toy {
     type State = Real;
     const HAS_CORRECTION: bool = true;
     fn materials(&self) -> usize {
-        2
+        3
     }
     fn elastic(&self, _id: u16) -> &IsotropicElastic {
         &self.e
@@ -277,6 +277,23 @@ fn pair_passes_in_lanes_are_bit_identical() {
     }
 }
 
+/// A plastic toy solver on `packing`, its automata moving and spinning at random (from
+/// `seed`), slowly enough that only the weak materials yield; `skip` sets whether its
+/// corrector passes skip the chunks outside the plastic zone.
+fn moving_toy(packing: &Packing<D3>, skip: bool, seed: u64) -> Solver<D3, Toy> {
+    let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
+    let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
+    let toy = Toy { e, plastic: true };
+    let mut s: Solver<D3, Toy> = Solver::new(packing, toy, Never, cfg).unwrap();
+    s.plastic_work.skip_cold = skip;
+    let mut rnd = uniform(seed);
+    for a in 0..s.automata.len() {
+        s.automata.vel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 0.01;
+        s.automata.angvel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 10.0;
+    }
+    s
+}
+
 /// A corrector pass that skips the chunks outside the plastic zone changes nothing: a
 /// block that yields only in a patch of material 1 (slowly moving, so the rest stays
 /// elastic) gives the same bits with and without the skip, on one and two threads.
@@ -291,16 +308,7 @@ fn skipping_the_chunks_outside_the_plastic_zone_changes_nothing() {
         for (m, p) in packing.materials.iter_mut().zip(&packing.positions) {
             *m = u16::from(corner(p));
         }
-        let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
-        let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
-        let toy = Toy { e, plastic: true };
-        let mut s: Solver<D3, Toy> = Solver::new(&packing, toy, Never, cfg).unwrap();
-        s.plastic_work.skip_cold = skip;
-        let mut rnd = uniform(99);
-        for a in 0..s.automata.len() {
-            s.automata.vel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 0.01;
-            s.automata.angvel[a] = D3::vector(&[rnd(), rnd(), rnd()]) * 10.0;
-        }
+        let mut s = moving_toy(&packing, skip, 99);
         run_on(threads, &mut s, 30);
         s
     };
@@ -333,6 +341,47 @@ fn skipping_the_chunks_outside_the_plastic_zone_changes_nothing() {
         }
         assert_same_bits(&plain, &skipped, &format!("skip, {threads} threads"));
     }
+}
+
+/// The same when the zone reaches new chunks in a later step: a second patch, of
+/// material 2, in the last chunk of automata starts yielding steps after the first, so
+/// the chunks that the last step's gathers marked do not hold it.
+#[test]
+fn a_zone_that_reaches_new_chunks_gives_the_same_bits() {
+    let run = |skip: bool| {
+        let mut packing = block(18, 1e-3);
+        let n = packing.len();
+        for (a, m) in packing.materials.iter_mut().enumerate() {
+            *m = if a < 40 {
+                1
+            } else if a >= n - 40 {
+                2
+            } else {
+                0
+            };
+        }
+        let mut s = moving_toy(&packing, skip, 7);
+        // The step in which each patch first yields.
+        let mut first = [None, None];
+        for step in 0..40 {
+            run_on(1, &mut s, 1);
+            for (patch, id) in [(0, 1), (1, 2)] {
+                let yielded =
+                    (0..n).any(|a| s.automata.material[a] == id && s.automata.state[a] > 0.0);
+                if yielded && first[patch].is_none() {
+                    first[patch] = Some(step);
+                }
+            }
+        }
+        (s, first)
+    };
+    let (plain, first) = run(false);
+    let (skipped, _) = run(true);
+    let [Some(a), Some(b)] = first else {
+        panic!("both patches yield: {first:?}");
+    };
+    assert!(a < b, "the second patch yields later: steps {a} and {b}");
+    assert_same_bits(&plain, &skipped, "a zone that grows");
 }
 
 /// The same with switching: unlinked pairs, their gaps and the broken set agree too.
