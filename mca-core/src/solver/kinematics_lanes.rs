@@ -137,7 +137,7 @@ pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real, wide: bool) -> usi
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, CoupleLane, Mask, F, V, W};
+    use super::super::lanes::{pair_ends, within, CoupleLane, Mask, F, V, W};
     use super::{Chunk, Shared};
     use crate::math::small_angle::{series_sin_cos, SERIES_BELOW};
     use crate::math::Real;
@@ -196,25 +196,32 @@ mod avx2 {
     fn group(s: &Shared, c: &mut Chunk, g: usize, work: &mut Real) {
         let dt = F::splat(s.dt);
         let k0 = c.base + g;
+        // The automaton arrays cut to one length and the pair arrays to the group, so
+        // that each index is checked once, not once per array.
+        let na = s.pos.len();
+        let (pos, vel, angvel) = (s.pos, &s.vel[..na], &s.angvel[..na]);
         let (i, j) = pair_ends(s.ij, k0);
-        let d = V::gather(s.pos, j) - V::gather(s.pos, i);
+        let (i, j) = (within(i, na), within(j, na));
+        let (group, own) = (k0..k0 + W, g..g + W);
+        let class: &[u32; W] = s.class[group.clone()].try_into().expect("four pairs");
+        let d = V::gather(pos, j) - V::gather(pos, i);
         let r = d.norm();
         let n = d * (F::splat(1.0) / r);
-        let r_old = F::new(std::array::from_fn(|l| c.dist[g + l]));
-        let qi = F::new(std::array::from_fn(|l| s.lever[k0 + l]));
+        let r_old = F::new(c.dist[own.clone()].try_into().expect("four pairs"));
+        let qi = F::new(s.lever[group].try_into().expect("four pairs"));
         let qj = r_old - qi;
-        let n_old = V::load(&c.normal[g..]);
+        let n_old = V::load(&c.normal[own.clone()]);
         let mid = n_old + n;
         let n_mid = mid * (F::splat(1.0) / mid.norm());
-        let (wi, wj) = (V::gather(s.angvel, i), V::gather(s.angvel, j));
+        let (wi, wj) = (V::gather(angvel, i), V::gather(angvel, j));
         let spin = wi * qi + wj * qj;
-        let w = (V::gather(s.vel, j) - V::gather(s.vel, i)) - spin.cross(n_mid);
+        let w = (V::gather(vel, j) - V::gather(vel, i)) - spin.cross(n_mid);
         let dl = (w - n * n.dot(w)) * dt;
         let dphi = (wj - wi) * dt;
         let twirl = F::splat(0.5) * (wi + wj).dot(n) * dt;
-        let tau_old = V::load(&c.tau[g..]);
+        let tau_old = V::load(&c.tau[own.clone()]);
         let tau_tilted = tilt(tau_old, n_old, n);
-        let couple_tilted = tilt(V::load(&c.couple[g..]), n_old, n);
+        let couple_tilted = tilt(V::load(&c.couple[own.clone()]), n_old, n);
         // The twirl (`D3::twirl_both`): none for a zero angle.
         // The series of `small_angle::sin_cos` in all lanes; a lane past its range
         // takes the library's values, as the scalar function does.
@@ -247,7 +254,7 @@ mod avx2 {
             dr = F::new(d);
         }
         // Elastic shear and couple increments of the pairs that transmit force.
-        let pc: [&PairConstants; W] = std::array::from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
+        let pc: [&PairConstants; W] = class.map(|k| &s.rows[k as usize]);
         let compliance = F::new(pc.map(|p| p.compliance));
         let kb = F::new(pc.map(|p| p.couple_stiffness[0]));
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
@@ -256,7 +263,7 @@ mod avx2 {
         let m_new = couple + V::couple_increment(n, dphi, kb, kt);
         let pair_work = area * ((tau + t_new).dot(dl) * F::splat(0.5))
             + (couple + m_new).dot(dphi) * F::splat(0.5);
-        let on: [bool; W] = std::array::from_fn(|l| c.active[g + l]);
+        let on: [bool; W] = c.active[own.clone()].try_into().expect("four pairs");
         let pair_work = pair_work.lanes();
         for l in 0..W {
             if on[l] {
@@ -264,20 +271,20 @@ mod avx2 {
             }
         }
         let active = Mask::from_bools(on);
-        tau.or(active, t_new).store(&mut c.tau[g..]);
-        couple.or(active, m_new).store(&mut c.couple[g..]);
-        n.store(&mut c.normal[g..]);
-        c.dist[g..g + W].copy_from_slice(&r.lanes());
-        c.dr[g..g + W].copy_from_slice(&dr.lanes());
+        tau.or(active, t_new).store(&mut c.tau[own.clone()]);
+        couple.or(active, m_new).store(&mut c.couple[own.clone()]);
+        n.store(&mut c.normal[own.clone()]);
+        c.dist[own.clone()].copy_from_slice(&r.lanes());
+        c.dr[own.clone()].copy_from_slice(&dr.lanes());
         if !c.dl.is_empty() {
-            dl.store(&mut c.dl[g..]);
+            dl.store(&mut c.dl[own.clone()]);
         }
         if !c.tau_dl.is_empty() {
             let shear_work = F::splat(0.0).or(active, t_new.dot(dl));
-            c.tau_dl[g..g + W].copy_from_slice(&shear_work.lanes());
+            c.tau_dl[own.clone()].copy_from_slice(&shear_work.lanes());
         }
         if !c.dphi.is_empty() {
-            dphi.store(&mut c.dphi[g..]);
+            dphi.store(&mut c.dphi[own.clone()]);
         }
     }
 }

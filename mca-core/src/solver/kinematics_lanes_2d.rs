@@ -24,13 +24,12 @@ pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real, wide: bool) -> u
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, CoupleLane, Mask, F, V2, W};
+    use super::super::lanes::{pair_ends, within, CoupleLane, Mask, F, V2, W};
     use super::{Chunk2, Shared2};
     use crate::math::Real;
     use crate::solver::kinematics::close_gap;
     use crate::solver::pair_class::PairConstants;
     use crate::solver::pair_state;
-    use std::array::from_fn;
 
     super::super::avx2_kernel::two_builds!((s: &Shared2, c: &mut Chunk2, work: &mut Real) => groups);
 
@@ -50,36 +49,43 @@ mod avx2 {
     fn group(s: &Shared2, c: &mut Chunk2, g: usize, work: &mut Real) {
         let dt = F::splat(s.dt);
         let k0 = c.base + g;
+        // The automaton arrays cut to one length and the pair arrays to the group, so
+        // that each index is checked once, not once per array.
+        let na = s.pos.len();
+        let (pos, vel, angvel) = (s.pos, &s.vel[..na], &s.angvel[..na]);
         let (i, j) = pair_ends(s.ij, k0);
-        let d = V2::gather(s.pos, j) - V2::gather(s.pos, i);
+        let (i, j) = (within(i, na), within(j, na));
+        let (group, own) = (k0..k0 + W, g..g + W);
+        let class: &[u32; W] = s.class[group.clone()].try_into().expect("four pairs");
+        let d = V2::gather(pos, j) - V2::gather(pos, i);
         let r = d.norm();
         let n = d * (F::splat(1.0) / r);
-        let r_old = F::new(from_fn(|l| c.dist[g + l]));
-        let qi = F::new(from_fn(|l| s.lever[k0 + l]));
+        let r_old = F::new(c.dist[own.clone()].try_into().expect("four pairs"));
+        let qi = F::new(s.lever[group].try_into().expect("four pairs"));
         let qj = r_old - qi;
-        let n_old = V2::load(&c.normal[g..]);
+        let n_old = V2::load(&c.normal[own.clone()]);
         let mid = n_old + n;
         let n_mid = mid * (F::splat(1.0) / mid.norm());
-        let wi = F::new(i.map(|a| s.angvel[a]));
-        let wj = F::new(j.map(|a| s.angvel[a]));
+        let wi = F::new(i.map(|a| angvel[a]));
+        let wj = F::new(j.map(|a| angvel[a]));
         let spin = wi * qi + wj * qj;
         // `D2::ang_cross(spin, n_mid) = (-spin n_y, spin n_x)`.
         let spin_cross = V2 {
             x: -spin * n_mid.y,
             y: spin * n_mid.x,
         };
-        let w = (V2::gather(s.vel, j) - V2::gather(s.vel, i)) - spin_cross;
+        let w = (V2::gather(vel, j) - V2::gather(vel, i)) - spin_cross;
         let dl = (w - n * n.dot(w)) * dt;
         let dphi = (wj - wi) * dt;
         // `D2::tilt`: the in-plane rotation taking `n_old` onto `n`. The couple about
         // `z` neither tilts nor twirls, nor does anything twirl in the plane.
-        let tau_old = V2::load(&c.tau[g..]);
+        let tau_old = V2::load(&c.tau[own.clone()]);
         let (cos, sin) = (n_old.dot(n), n_old.x * n.y - n_old.y * n.x);
         let mut tau = V2 {
             x: cos * tau_old.x - sin * tau_old.y,
             y: sin * tau_old.x + cos * tau_old.y,
         };
-        let couple = F::new(from_fn(|l| c.couple[g + l]));
+        let couple = F::new(c.couple[own.clone()].try_into().expect("four pairs"));
         let mag = tau_old.norm();
         tau = tau - n * n.dot(tau);
         let now = tau.norm();
@@ -96,7 +102,7 @@ mod avx2 {
         }
         // Elastic shear and couple increments of the pairs that transmit force
         // (`update::couple_increment` with `D2`'s zero twist).
-        let pc: [&PairConstants; W] = from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
+        let pc: [&PairConstants; W] = class.map(|k| &s.rows[k as usize]);
         let compliance = F::new(pc.map(|p| p.compliance));
         let kb = F::new(pc.map(|p| p.couple_stiffness[0]));
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
@@ -105,7 +111,7 @@ mod avx2 {
         let m_new = couple + F::couple_increment(n, dphi, kb, kt);
         let half = F::splat(0.5);
         let pair_work = area * ((tau + t_new).dot(dl) * half) + (couple + m_new) * dphi * half;
-        let on: [bool; W] = from_fn(|l| c.active[g + l]);
+        let on: [bool; W] = c.active[own.clone()].try_into().expect("four pairs");
         let pair_work = pair_work.lanes();
         for l in 0..W {
             if on[l] {
@@ -113,20 +119,20 @@ mod avx2 {
             }
         }
         let active = Mask::from_bools(on);
-        tau.or(active, t_new).store(&mut c.tau[g..]);
-        c.couple[g..g + W].copy_from_slice(&couple.or(active, m_new).lanes());
-        n.store(&mut c.normal[g..]);
-        c.dist[g..g + W].copy_from_slice(&r.lanes());
-        c.dr[g..g + W].copy_from_slice(&dr.lanes());
+        tau.or(active, t_new).store(&mut c.tau[own.clone()]);
+        c.couple[own.clone()].copy_from_slice(&couple.or(active, m_new).lanes());
+        n.store(&mut c.normal[own.clone()]);
+        c.dist[own.clone()].copy_from_slice(&r.lanes());
+        c.dr[own.clone()].copy_from_slice(&dr.lanes());
         if !c.dl.is_empty() {
-            dl.store(&mut c.dl[g..]);
+            dl.store(&mut c.dl[own.clone()]);
         }
         if !c.tau_dl.is_empty() {
             let shear_work = F::splat(0.0).or(active, t_new.dot(dl));
-            c.tau_dl[g..g + W].copy_from_slice(&shear_work.lanes());
+            c.tau_dl[own.clone()].copy_from_slice(&shear_work.lanes());
         }
         if !c.dphi.is_empty() {
-            c.dphi[g..g + W].copy_from_slice(&dphi.lanes());
+            c.dphi[own.clone()].copy_from_slice(&dphi.lanes());
         }
     }
 }

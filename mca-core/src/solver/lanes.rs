@@ -433,6 +433,15 @@ pub(super) fn pair_ends(ij: &[[u32; 2]], k0: usize) -> ([usize; W], [usize; W]) 
     (pair.map(|p| p[0] as usize), pair.map(|p| p[1] as usize))
 }
 
+/// The automata `ends` (all below `n`, as every pair's ends are) bounded by `n - 1`, so
+/// that the compiler knows them in bounds of any array of `n` automata and checks
+/// nothing more (`n > 0`).
+#[inline(always)]
+pub(super) fn within(ends: [usize; W], n: usize) -> [usize; W] {
+    debug_assert!(ends.iter().all(|&a| a < n), "pair ends beyond {n} automata");
+    ends.map(|a| a.min(n - 1))
+}
+
 /// Whether the processor has AVX2 (detected once, then cached by the standard library).
 #[inline]
 pub(super) fn has_avx2() -> bool {

@@ -105,7 +105,7 @@ pub(super) fn run_2d(s: &Shared2, c: &mut Chunk2, work: &mut Real, wide: bool) -
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, CoupleLane, Lane, Mask, F, W};
+    use super::super::lanes::{pair_ends, within, CoupleLane, Lane, Mask, F, W};
     use super::super::plastic_split::SideLaws;
     use super::super::update::normal_increment;
     use super::{Chunk, Shared};
@@ -146,30 +146,41 @@ mod avx2 {
     ) {
         let u = &s.update;
         let k0 = c.base + g;
+        // The automaton arrays cut to one length and the pair arrays to the group, so
+        // that each index is checked once, not once per array.
+        let n = s.rf.len();
+        let (next, rf, pivot3) = (&s.next[..n], &s.rf[..n], &s.pivot3[..n]);
+        let (material, dpivot, angvel) = (&u.material[..n], &u.dpivot[..n], &s.angvel[..n]);
+        let group = k0..k0 + W;
+        let active: &[bool; W] = u.active[group.clone()].try_into().expect("four pairs");
+        let class: &[u32; W] = u.class[group.clone()].try_into().expect("four pairs");
+        let dr: &[Real; W] = u.dr[group.clone()].try_into().expect("four pairs");
         let (i, j) = pair_ends(u.ij, k0);
-        let (next_i, next_j) = (i.map(|a| s.next[a]), j.map(|a| s.next[a]));
+        let (i, j) = (within(i, n), within(j, n));
+        let (next_i, next_j) = (i.map(|a| next[a]), j.map(|a| next[a]));
         let (mi, mj) = (next_i.map(|x| x.0), next_j.map(|x| x.0));
-        let (mi0, mj0) = (i.map(|a| s.rf[a]), j.map(|a| s.rf[a]));
+        let (mi0, mj0) = (i.map(|a| rf[a]), j.map(|a| rf[a]));
         let on: [bool; W] = from_fn(|l| {
-            u.active[k0 + l] && !(mi[l] >= 1.0 && mj[l] >= 1.0 && mi0[l] >= 1.0 && mj0[l] >= 1.0)
+            active[l] && !(mi[l] >= 1.0 && mj[l] >= 1.0 && mi0[l] >= 1.0 && mj0[l] >= 1.0)
         });
         if !on.contains(&true) {
             return;
         }
-        let ci: [&SplitConstants; W] = i.map(|a| &u.consts[u.material[a] as usize]);
-        let cj: [&SplitConstants; W] = j.map(|a| &u.consts[u.material[a] as usize]);
-        let pc: [&PairConstants; W] = from_fn(|l| &u.rows[u.class[k0 + l] as usize]);
+        let ci: [&SplitConstants; W] = i.map(|a| &u.consts[material[a] as usize]);
+        let cj: [&SplitConstants; W] = j.map(|a| &u.consts[material[a] as usize]);
+        let pc: [&PairConstants; W] = class.map(|k| &u.rows[k as usize]);
         let q = [F::new(pc.map(|p| p.q0[0])), F::new(pc.map(|p| p.q0[1]))];
         let two_g = [F::new(ci.map(|x| x.two_g)), F::new(cj.map(|x| x.two_g))];
-        let dpi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| u.dpivot[a]));
-        let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| u.dpivot[a]));
-        let dr = F::new(from_fn(|l| u.dr[k0 + l]));
-        let dphi = (A::gather(s.angvel, j) - A::gather(s.angvel, i)) * F::splat(s.dt);
+        let dpi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| dpivot[a]));
+        let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| dpivot[a]));
+        let dr = F::new(*dr);
+        let dphi = (A::gather(angvel, j) - A::gather(angvel, i)) * F::splat(s.dt);
         let kb = F::new(pc.map(|p| p.couple_stiffness[0]));
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
         let dm_el = A::couple_increment(P::load(&s.normal[k0..]), dphi, kb, kt);
-        let sigma = F::new(from_fn(|l| c.sigma[g + l]));
-        let lever = F::new(from_fn(|l| c.lever[g + l]));
+        let own = g..g + W;
+        let sigma = F::new(c.sigma[own.clone()].try_into().expect("four pairs"));
+        let lever = F::new(c.lever[own.clone()].try_into().expect("four pairs"));
         let compliance = F::new(pc.map(|p| p.compliance));
         // The start from the elastic update's values (`update::normal_increment`)...
         let w = F::new(pc.map(|p| p.weight));
@@ -178,10 +189,7 @@ mod avx2 {
         let lever_old_el = lever - q[0] * (ds_el - dpi) / two_g[0];
         // ... and from a re-split's; each lane keeps the one of its pair.
         let m0 = [F::new(mi0), F::new(mj0)];
-        let p30 = [
-            F::new(i.map(|a| s.pivot3[a])),
-            F::new(j.map(|a| s.pivot3[a])),
-        ];
+        let p30 = [F::new(i.map(|a| pivot3[a])), F::new(j.map(|a| pivot3[a]))];
         let split0 = SideLaws::new(q, two_g, m0, p30, [dpi, dpj]);
         let s_old_re = split0.start_force(sigma, dr);
         let lever_old_re = lever - split0.lever_shift(s_old_re, sigma);
@@ -198,27 +206,29 @@ mod avx2 {
         let s_new = laws.force(s_old, dr);
         let shear_factor = compliance / soft;
         let couple_factor = F::splat(0.5) * (m[0] + m[1]);
-        let tau = P::load(&c.tau[g..]);
-        let couple = A::load(&c.couple[g..]);
+        let tau = P::load(&c.tau[own.clone()]);
+        let couple = A::load(&c.couple[own.clone()]);
         let t_new = tau * (shear_factor / shear0);
         let m_new = couple + dm_el * (couple_factor - couple0);
         let lever_new = lever_old + laws.lever_shift(s_old, s_new);
         let area = F::new(pc.map(|p| p.area));
-        let tau_dl = F::new(from_fn(|l| s.tau_dl[k0 + l]));
+        let tau_dl = F::new(s.tau_dl[group].try_into().expect("four pairs"));
         let half = F::splat(0.5);
         let pair_work = area
             * (half * (s_new - sigma) * dr + (shear_factor - shear0) * tau_dl * half)
             + (m_new - couple).dot(dphi) * half;
         let (s_new, lever_new, pair_work) = (s_new.lanes(), lever_new.lanes(), pair_work.lanes());
+        let sigma_out: &mut [Real; W] = (&mut c.sigma[own.clone()]).try_into().expect("four pairs");
+        let lever_out: &mut [Real; W] = (&mut c.lever[own.clone()]).try_into().expect("four pairs");
         for l in 0..W {
             if on[l] {
-                c.sigma[g + l] = s_new[l];
-                c.lever[g + l] = lever_new[l];
+                sigma_out[l] = s_new[l];
+                lever_out[l] = lever_new[l];
                 *work += pair_work[l];
             }
         }
         let on = Mask::from_bools(on);
-        tau.or(on, t_new).store(&mut c.tau[g..]);
-        couple.or(on, m_new).store(&mut c.couple[g..]);
+        tau.or(on, t_new).store(&mut c.tau[own.clone()]);
+        couple.or(on, m_new).store(&mut c.couple[own.clone()]);
     }
 }

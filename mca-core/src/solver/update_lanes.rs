@@ -49,13 +49,12 @@ pub(super) fn run(
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, F, W};
+    use super::super::lanes::{pair_ends, within, F, W};
     use super::super::update::normal_increment;
     use super::Shared;
     use crate::material::SplitConstants;
     use crate::math::Real;
     use crate::solver::pair_class::PairConstants;
-    use std::array::from_fn;
 
     super::super::avx2_kernel::two_builds!((
         s: &Shared,
@@ -75,32 +74,41 @@ mod avx2 {
         work: &mut Real,
     ) -> usize {
         let n = sigma.len() / W * W;
+        // The automaton arrays cut to one length and the pair arrays to each group, so
+        // that each index is checked once, not once per array.
+        let na = s.material.len();
+        let dpivot = &s.dpivot[..na];
         for g in (0..n).step_by(W) {
             let k0 = base + g;
-            let on: [bool; W] = from_fn(|l| s.active[k0 + l]);
+            let (group, own) = (k0..k0 + W, g..g + W);
+            let on: [bool; W] = s.active[group.clone()].try_into().expect("four pairs");
             if !on.contains(&true) {
                 continue;
             }
             let (i, j) = pair_ends(s.ij, k0);
+            let (i, j) = (within(i, na), within(j, na));
+            let class: &[u32; W] = s.class[group.clone()].try_into().expect("four pairs");
             let ci: [&SplitConstants; W] = i.map(|a| &s.consts[s.material[a] as usize]);
             let cj: [&SplitConstants; W] = j.map(|a| &s.consts[s.material[a] as usize]);
-            let pc: [&PairConstants; W] = from_fn(|l| &s.rows[s.class[k0 + l] as usize]);
-            let dr = F::new(from_fn(|l| s.dr[k0 + l]));
-            let pi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| s.dpivot[a]));
-            let pj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| s.dpivot[a]));
+            let pc: [&PairConstants; W] = class.map(|k| &s.rows[k as usize]);
+            let dr = F::new(s.dr[group].try_into().expect("four pairs"));
+            let pi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| dpivot[a]));
+            let pj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| dpivot[a]));
             let w = F::new(pc.map(|p| p.weight));
             let ds = normal_increment(dr, F::new(pc.map(|p| p.compliance)), w, pi, pj);
-            let s_old = F::new(from_fn(|l| sigma[g + l]));
+            let sigma: &mut [Real; W] = (&mut sigma[own.clone()]).try_into().expect("four pairs");
+            let lever: &mut [Real; W] = (&mut lever[own]).try_into().expect("four pairs");
+            let s_old = F::new(*sigma);
             let s_new = s_old + ds;
-            let lever_new = F::new(from_fn(|l| lever[g + l]))
+            let lever_new = F::new(*lever)
                 + F::new(pc.map(|p| p.q0[0])) * (ds - pi) / F::new(ci.map(|x| x.two_g));
             let pair_work = F::new(pc.map(|p| p.area)) * (F::splat(0.5) * (s_old + s_new) * dr);
             let (s_new, lever_new, pair_work) =
                 (s_new.lanes(), lever_new.lanes(), pair_work.lanes());
             for l in 0..W {
                 if on[l] {
-                    sigma[g + l] = s_new[l];
-                    lever[g + l] = lever_new[l];
+                    sigma[l] = s_new[l];
+                    lever[l] = lever_new[l];
                     *work += pair_work[l];
                 }
             }
