@@ -46,17 +46,18 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
     let mut f = D::Vector::zero();
     let mut t = D::AngVector::zero();
     let inv = 1.0 / volume;
+    let cut = p.cut();
     for &e in inc.of(a) {
-        let k = (e >> 1) as usize;
+        let k = cut.index((e >> 1) as usize);
         let pc = match uniform {
             Some(u) => u,
-            None if !p.active[k] => continue,
-            None => p.constants(k),
+            None if !cut.active[k] => continue,
+            None => &cut.rows[cut.class[k] as usize],
         };
         let side = (e & 1) as usize;
-        let n = p.normal[k];
-        let sigma = p.sigma[k];
-        let tau = p.tau[k];
+        let n = cut.normal[k];
+        let sigma = cut.sigma[k];
+        let tau = cut.tau[k];
         if STRESS {
             let fs = n * sigma + tau;
             let wgt = pc.area * pc.q0[side] * inv;
@@ -72,10 +73,10 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
             let fk = n * (sigma * area) + st;
             if side == 0 {
                 f += fk;
-                t += D::cross(&(n * p.lever[k]), &st) + p.couple[k];
+                t += D::cross(&(n * cut.lever[k]), &st) + cut.couple[k];
             } else {
                 f -= fk;
-                t += D::cross(&(n * (p.dist[k] - p.lever[k])), &st) - p.couple[k];
+                t += D::cross(&(n * (cut.dist[k] - cut.lever[k])), &st) - cut.couple[k];
             }
         }
     }

@@ -168,8 +168,10 @@ fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
     ends.force.fill(D::Vector::zero());
     ends.torque.fill(D::AngVector::zero());
     ends.stress.fill(D::Sym::default());
+    let cut = p.cut();
     for k in walk {
-        let [i, j] = p.ij[k];
+        let k = cut.index(k);
+        let [i, j] = cut.ij[k];
         // Local indices; an end outside the range wraps to a large value.
         let (li, lj) = ((i as usize).wrapping_sub(lo), (j as usize).wrapping_sub(lo));
         let (own_i, own_j) = (li < len, lj < len);
@@ -178,12 +180,12 @@ fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
         }
         let pc = match uniform {
             Some(u) => u,
-            None if !p.active[k] => continue,
-            None => p.constants(k),
+            None if !cut.active[k] => continue,
+            None => &cut.rows[cut.class[k] as usize],
         };
         // The terms and their association are those of `gather::gather_one`.
-        let n = p.normal[k];
-        let (sigma, tau) = (p.sigma[k], p.tau[k]);
+        let n = cut.normal[k];
+        let (sigma, tau) = (cut.sigma[k], cut.tau[k]);
         if STRESS {
             let dyad = D::sym_dyad(&n, &(n * sigma + tau));
             if own_i {
@@ -199,11 +201,12 @@ fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
             let fk = n * (sigma * area) + st;
             if own_i {
                 ends.force[li] += fk;
-                ends.torque[li] += D::cross(&(n * p.lever[k]), &st) + p.couple[k];
+                ends.torque[li] += D::cross(&(n * cut.lever[k]), &st) + cut.couple[k];
             }
             if own_j {
                 ends.force[lj] -= fk;
-                ends.torque[lj] += D::cross(&(n * (p.dist[k] - p.lever[k])), &st) - p.couple[k];
+                ends.torque[lj] +=
+                    D::cross(&(n * (cut.dist[k] - cut.lever[k])), &st) - cut.couple[k];
             }
         }
     }

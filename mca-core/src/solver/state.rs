@@ -125,6 +125,31 @@ pub struct Pairs<D: Dim> {
     pub active: Vec<bool>,
 }
 
+/// The arrays of [`Pairs`] that the force gathers and scatters read, each cut to the
+/// pair count, so that a pair index checked once ([`PairCut::index`]) is in bounds of
+/// all of them without a check per array.
+pub(crate) struct PairCut<'a, D: Dim> {
+    pub(crate) ij: &'a [[u32; 2]],
+    pub(crate) active: &'a [bool],
+    pub(crate) class: &'a [u32],
+    pub(crate) rows: &'a [PairConstants],
+    pub(crate) normal: &'a [D::Vector],
+    pub(crate) sigma: &'a [Real],
+    pub(crate) tau: &'a [D::Vector],
+    pub(crate) lever: &'a [Real],
+    pub(crate) dist: &'a [Real],
+    pub(crate) couple: &'a [D::AngVector],
+}
+
+impl<D: Dim> PairCut<'_, D> {
+    /// The pair index `k`, checked against the pair count (panics past it).
+    #[inline(always)]
+    pub(crate) fn index(&self, k: usize) -> usize {
+        assert!(k < self.ij.len(), "pair {k} of {}", self.ij.len());
+        k
+    }
+}
+
 /// Incidence of pairs on automata in compressed-row form: the pairs of automaton `a` are
 /// `entries[offsets[a]..offsets[a+1]]`, each `2 * pair + side` with side 0 for `i`.
 #[derive(Clone, Debug, Default)]
@@ -259,6 +284,24 @@ impl<D: Dim, St: Copy + Default> Automata<D, St> {
 }
 
 impl<D: Dim> Pairs<D> {
+    /// The arrays the force gathers read, cut to the pair count.
+    #[inline(always)]
+    pub(crate) fn cut(&self) -> PairCut<'_, D> {
+        let m = self.ij.len();
+        PairCut {
+            ij: &self.ij,
+            active: &self.active[..m],
+            class: &self.class[..m],
+            rows: self.classes.rows(),
+            normal: &self.normal[..m],
+            sigma: &self.sigma[..m],
+            tau: &self.tau[..m],
+            lever: &self.lever[..m],
+            dist: &self.dist[..m],
+            couple: &self.couple[..m],
+        }
+    }
+
     /// Linked pairs of a packing, with zero initial forces; `constants` gives the
     /// constants of each pair from its geometry.
     pub fn from_packing(
