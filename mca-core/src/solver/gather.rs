@@ -52,7 +52,7 @@ pub(super) fn gather_one<D: Dim, const STRESS: bool, const FORCES: bool, const F
         let pc = match uniform {
             Some(u) => u,
             None if !cut.active[k] => continue,
-            None => &cut.rows[cut.class[k] as usize],
+            None => cut.constants(k),
         };
         let side = (e & 1) as usize;
         let n = cut.normal[k];

@@ -137,7 +137,7 @@ pub(super) fn run(s: &Shared, c: &mut Chunk, work: &mut Real, wide: bool) -> usi
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, within, CoupleLane, Mask, F, V, W};
+    use super::super::lanes::{four, pair_ends, within, CoupleLane, Mask, F, V, W};
     use super::{Chunk, Shared};
     use crate::math::small_angle::{series_sin_cos, SERIES_BELOW};
     use crate::math::Real;
@@ -196,19 +196,19 @@ mod avx2 {
     fn group(s: &Shared, c: &mut Chunk, g: usize, work: &mut Real) {
         let dt = F::splat(s.dt);
         let k0 = c.base + g;
-        // The automaton arrays cut to one length and the pair arrays to the group, so
+        // The automaton arrays cut to one length and the pair arrays read four at a time, so
         // that each index is checked once, not once per array.
         let na = s.pos.len();
         let (pos, vel, angvel) = (s.pos, &s.vel[..na], &s.angvel[..na]);
         let (i, j) = pair_ends(s.ij, k0);
         let (i, j) = (within(i, na), within(j, na));
-        let (group, own) = (k0..k0 + W, g..g + W);
-        let class: &[u32; W] = s.class[group.clone()].try_into().expect("four pairs");
+        let own = g..g + W;
+        let class: [u32; W] = four(s.class, k0);
         let d = V::gather(pos, j) - V::gather(pos, i);
         let r = d.norm();
         let n = d * (F::splat(1.0) / r);
-        let r_old = F::new(c.dist[own.clone()].try_into().expect("four pairs"));
-        let qi = F::new(s.lever[group].try_into().expect("four pairs"));
+        let r_old = F::new(four(c.dist, g));
+        let qi = F::new(four(s.lever, k0));
         let qj = r_old - qi;
         let n_old = V::load(&c.normal[own.clone()]);
         let mid = n_old + n;
@@ -263,7 +263,7 @@ mod avx2 {
         let m_new = couple + V::couple_increment(n, dphi, kb, kt);
         let pair_work = area * ((tau + t_new).dot(dl) * F::splat(0.5))
             + (couple + m_new).dot(dphi) * F::splat(0.5);
-        let on: [bool; W] = c.active[own.clone()].try_into().expect("four pairs");
+        let on: [bool; W] = four(c.active, g);
         let pair_work = pair_work.lanes();
         for l in 0..W {
             if on[l] {

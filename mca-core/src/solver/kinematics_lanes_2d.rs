@@ -24,7 +24,7 @@ pub(super) fn run(s: &Shared2, c: &mut Chunk2, work: &mut Real, wide: bool) -> u
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, within, CoupleLane, Mask, F, V2, W};
+    use super::super::lanes::{four, pair_ends, within, CoupleLane, Mask, F, V2, W};
     use super::{Chunk2, Shared2};
     use crate::math::Real;
     use crate::solver::kinematics::close_gap;
@@ -49,19 +49,19 @@ mod avx2 {
     fn group(s: &Shared2, c: &mut Chunk2, g: usize, work: &mut Real) {
         let dt = F::splat(s.dt);
         let k0 = c.base + g;
-        // The automaton arrays cut to one length and the pair arrays to the group, so
+        // The automaton arrays cut to one length and the pair arrays read four at a time, so
         // that each index is checked once, not once per array.
         let na = s.pos.len();
         let (pos, vel, angvel) = (s.pos, &s.vel[..na], &s.angvel[..na]);
         let (i, j) = pair_ends(s.ij, k0);
         let (i, j) = (within(i, na), within(j, na));
-        let (group, own) = (k0..k0 + W, g..g + W);
-        let class: &[u32; W] = s.class[group.clone()].try_into().expect("four pairs");
+        let own = g..g + W;
+        let class: [u32; W] = four(s.class, k0);
         let d = V2::gather(pos, j) - V2::gather(pos, i);
         let r = d.norm();
         let n = d * (F::splat(1.0) / r);
-        let r_old = F::new(c.dist[own.clone()].try_into().expect("four pairs"));
-        let qi = F::new(s.lever[group].try_into().expect("four pairs"));
+        let r_old = F::new(four(c.dist, g));
+        let qi = F::new(four(s.lever, k0));
         let qj = r_old - qi;
         let n_old = V2::load(&c.normal[own.clone()]);
         let mid = n_old + n;
@@ -85,7 +85,7 @@ mod avx2 {
             x: cos * tau_old.x - sin * tau_old.y,
             y: sin * tau_old.x + cos * tau_old.y,
         };
-        let couple = F::new(c.couple[own.clone()].try_into().expect("four pairs"));
+        let couple = F::new(four(c.couple, g));
         let mag = tau_old.norm();
         tau = tau - n * n.dot(tau);
         let now = tau.norm();
@@ -111,7 +111,7 @@ mod avx2 {
         let m_new = couple + F::couple_increment(n, dphi, kb, kt);
         let half = F::splat(0.5);
         let pair_work = area * ((tau + t_new).dot(dl) * half) + (couple + m_new) * dphi * half;
-        let on: [bool; W] = c.active[own.clone()].try_into().expect("four pairs");
+        let on: [bool; W] = four(c.active, g);
         let pair_work = pair_work.lanes();
         for l in 0..W {
             if on[l] {

@@ -426,16 +426,28 @@ impl CoupleLane<V2> for F {
     }
 }
 
+/// The four values `at[k..k + 4]` (one bounds check for the four).
+#[inline(always)]
+pub(super) fn four<T: Copy>(at: &[T], k: usize) -> [T; W] {
+    at[k..k + W].try_into().expect("four values")
+}
+
+/// The four entries `at[k..k + 4]`, to write (one bounds check for the four).
+#[inline(always)]
+pub(super) fn four_mut<T>(at: &mut [T], k: usize) -> &mut [T; W] {
+    (&mut at[k..k + W]).try_into().expect("four values")
+}
+
 /// The automata `i` and `j` of the four pairs `k0..k0 + 4` of `ij`.
 #[inline(always)]
 pub(super) fn pair_ends(ij: &[[u32; 2]], k0: usize) -> ([usize; W], [usize; W]) {
-    let pair: &[[u32; 2]; W] = ij[k0..k0 + W].try_into().expect("four pairs");
+    let pair = four(ij, k0);
     (pair.map(|p| p[0] as usize), pair.map(|p| p[1] as usize))
 }
 
 /// The automata `ends` (all below `n`, as every pair's ends are) bounded by `n - 1`, so
-/// that the compiler knows them in bounds of any array of `n` automata and checks
-/// nothing more (`n > 0`).
+/// that the compiler knows them in bounds of the arrays of `n` automata: at most one
+/// check per end remains, not one per array read (`n > 0`).
 #[inline(always)]
 pub(super) fn within(ends: [usize; W], n: usize) -> [usize; W] {
     debug_assert!(ends.iter().all(|&a| a < n), "pair ends beyond {n} automata");

@@ -105,7 +105,7 @@ pub(super) fn run_2d(s: &Shared2, c: &mut Chunk2, work: &mut Real, wide: bool) -
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, within, CoupleLane, Lane, Mask, F, W};
+    use super::super::lanes::{four, four_mut, pair_ends, within, CoupleLane, Lane, Mask, F, W};
     use super::super::plastic_split::SideLaws;
     use super::super::update::normal_increment;
     use super::{Chunk, Shared};
@@ -146,15 +146,14 @@ mod avx2 {
     ) {
         let u = &s.update;
         let k0 = c.base + g;
-        // The automaton arrays cut to one length and the pair arrays to the group, so
+        // The automaton arrays cut to one length and the pair arrays read four at a time, so
         // that each index is checked once, not once per array.
         let n = s.rf.len();
         let (next, rf, pivot3) = (&s.next[..n], &s.rf[..n], &s.pivot3[..n]);
         let (material, dpivot, angvel) = (&u.material[..n], &u.dpivot[..n], &s.angvel[..n]);
-        let group = k0..k0 + W;
-        let active: &[bool; W] = u.active[group.clone()].try_into().expect("four pairs");
-        let class: &[u32; W] = u.class[group.clone()].try_into().expect("four pairs");
-        let dr: &[Real; W] = u.dr[group.clone()].try_into().expect("four pairs");
+        let active: [bool; W] = four(u.active, k0);
+        let class: [u32; W] = four(u.class, k0);
+        let dr: [Real; W] = four(u.dr, k0);
         let (i, j) = pair_ends(u.ij, k0);
         let (i, j) = (within(i, n), within(j, n));
         let (next_i, next_j) = (i.map(|a| next[a]), j.map(|a| next[a]));
@@ -173,14 +172,14 @@ mod avx2 {
         let two_g = [F::new(ci.map(|x| x.two_g)), F::new(cj.map(|x| x.two_g))];
         let dpi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| dpivot[a]));
         let dpj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| dpivot[a]));
-        let dr = F::new(*dr);
+        let dr = F::new(dr);
         let dphi = (A::gather(angvel, j) - A::gather(angvel, i)) * F::splat(s.dt);
         let kb = F::new(pc.map(|p| p.couple_stiffness[0]));
         let kt = F::new(pc.map(|p| p.couple_stiffness[1]));
         let dm_el = A::couple_increment(P::load(&s.normal[k0..]), dphi, kb, kt);
         let own = g..g + W;
-        let sigma = F::new(c.sigma[own.clone()].try_into().expect("four pairs"));
-        let lever = F::new(c.lever[own.clone()].try_into().expect("four pairs"));
+        let sigma = F::new(four(c.sigma, g));
+        let lever = F::new(four(c.lever, g));
         let compliance = F::new(pc.map(|p| p.compliance));
         // The start from the elastic update's values (`update::normal_increment`)...
         let w = F::new(pc.map(|p| p.weight));
@@ -212,14 +211,14 @@ mod avx2 {
         let m_new = couple + dm_el * (couple_factor - couple0);
         let lever_new = lever_old + laws.lever_shift(s_old, s_new);
         let area = F::new(pc.map(|p| p.area));
-        let tau_dl = F::new(s.tau_dl[group].try_into().expect("four pairs"));
+        let tau_dl = F::new(four(s.tau_dl, k0));
         let half = F::splat(0.5);
         let pair_work = area
             * (half * (s_new - sigma) * dr + (shear_factor - shear0) * tau_dl * half)
             + (m_new - couple).dot(dphi) * half;
         let (s_new, lever_new, pair_work) = (s_new.lanes(), lever_new.lanes(), pair_work.lanes());
-        let sigma_out: &mut [Real; W] = (&mut c.sigma[own.clone()]).try_into().expect("four pairs");
-        let lever_out: &mut [Real; W] = (&mut c.lever[own.clone()]).try_into().expect("four pairs");
+        let sigma_out: &mut [Real; W] = four_mut(c.sigma, g);
+        let lever_out: &mut [Real; W] = four_mut(c.lever, g);
         for l in 0..W {
             if on[l] {
                 sigma_out[l] = s_new[l];

@@ -181,7 +181,7 @@ fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
         let pc = match uniform {
             Some(u) => u,
             None if !cut.active[k] => continue,
-            None => &cut.rows[cut.class[k] as usize],
+            None => cut.constants(k),
         };
         // The terms and their association are those of `gather::gather_one`.
         let n = cut.normal[k];

@@ -142,6 +142,12 @@ pub(crate) struct PairCut<'a, D: Dim> {
 }
 
 impl<D: Dim> PairCut<'_, D> {
+    /// The constants of pair `k` (as [`Pairs::constants`]).
+    #[inline(always)]
+    pub(crate) fn constants(&self, k: usize) -> &PairConstants {
+        &self.rows[self.class[k] as usize]
+    }
+
     /// The pair index `k`, checked against the pair count (panics past it).
     #[inline(always)]
     pub(crate) fn index(&self, k: usize) -> usize {

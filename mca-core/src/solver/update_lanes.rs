@@ -49,7 +49,7 @@ pub(super) fn run(
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{pair_ends, within, F, W};
+    use super::super::lanes::{four, four_mut, pair_ends, within, F, W};
     use super::super::update::normal_increment;
     use super::Shared;
     use crate::material::SplitConstants;
@@ -74,30 +74,29 @@ mod avx2 {
         work: &mut Real,
     ) -> usize {
         let n = sigma.len() / W * W;
-        // The automaton arrays cut to one length and the pair arrays to each group, so
+        // The automaton arrays cut to one length and the pair arrays read four at a time, so
         // that each index is checked once, not once per array.
         let na = s.material.len();
         let dpivot = &s.dpivot[..na];
         for g in (0..n).step_by(W) {
             let k0 = base + g;
-            let (group, own) = (k0..k0 + W, g..g + W);
-            let on: [bool; W] = s.active[group.clone()].try_into().expect("four pairs");
+            let on: [bool; W] = four(s.active, k0);
             if !on.contains(&true) {
                 continue;
             }
             let (i, j) = pair_ends(s.ij, k0);
             let (i, j) = (within(i, na), within(j, na));
-            let class: &[u32; W] = s.class[group.clone()].try_into().expect("four pairs");
+            let class: [u32; W] = four(s.class, k0);
             let ci: [&SplitConstants; W] = i.map(|a| &s.consts[s.material[a] as usize]);
             let cj: [&SplitConstants; W] = j.map(|a| &s.consts[s.material[a] as usize]);
             let pc: [&PairConstants; W] = class.map(|k| &s.rows[k as usize]);
-            let dr = F::new(s.dr[group].try_into().expect("four pairs"));
+            let dr = F::new(four(s.dr, k0));
             let pi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| dpivot[a]));
             let pj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| dpivot[a]));
             let w = F::new(pc.map(|p| p.weight));
             let ds = normal_increment(dr, F::new(pc.map(|p| p.compliance)), w, pi, pj);
-            let sigma: &mut [Real; W] = (&mut sigma[own.clone()]).try_into().expect("four pairs");
-            let lever: &mut [Real; W] = (&mut lever[own]).try_into().expect("four pairs");
+            let sigma: &mut [Real; W] = four_mut(sigma, g);
+            let lever: &mut [Real; W] = four_mut(lever, g);
             let s_old = F::new(*sigma);
             let s_new = s_old + ds;
             let lever_new = F::new(*lever)
