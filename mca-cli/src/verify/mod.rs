@@ -14,6 +14,7 @@ mod fracture;
 mod plastic;
 mod plastic_paths;
 mod static_cases;
+mod wave;
 
 pub use figure::Figure;
 pub mod stability;
@@ -124,6 +125,9 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for c in brazilian::cases().iter().filter(|c| keep(c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
+    for c in wave::cases(quick).iter().filter(|c| keep(&c.name)) {
+        crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
+    }
     Ok(())
 }
 
@@ -180,6 +184,12 @@ pub fn cases(
         out.extend(case.run()?);
     }
     for case in critical_step::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in wave::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
