@@ -8,7 +8,8 @@
 //!   [`momentum`] (linear and angular momentum), [`energy`] (bounded energy, second
 //!   order in `dt`), [`third_law`] (per pair), [`symmetry`] (average stress at
 //!   rotational equilibrium), [`rigid`] (zero stress under a driven rigid motion),
-//!   [`affine`] (patch test), [`permutation`] (renumbered automata and pairs).
+//!   [`affine`] (patch test), [`permutation`] (renumbered automata and pairs),
+//!   [`frame`] (the whole problem rotated, or scaled in lengths and times).
 //! * Numerical stability: [`stable_dt`] (the stable-step estimate against the exact
 //!   critical step of small systems), [`watch`] (blow-up detection).
 
@@ -21,6 +22,7 @@ mod support;
 
 mod affine;
 mod energy;
+mod frame;
 mod momentum;
 mod permutation;
 mod rigid;
