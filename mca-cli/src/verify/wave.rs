@@ -4,8 +4,11 @@
 //! The block starts undeformed with a velocity pulse `v(x) = v0 exp(-(x - x0)^2 / (2 s^2))`
 //! along `x` (P) or `y` (S), the same across the block. It splits into two pulses that run
 //! apart (d'Alembert: `v = (f(x - c t) + f(x + c t)) / 2`). The speed comes from the
-//! second moment of the velocity over a thin core prism along the block's axis,
-//! `M(t) = sum (x - x0)^2 v / sum v` (reference coordinates): in the continuum
+//! second moment of the velocity over a core about the block's axis,
+//! `M(t) = sum w (x - x0)^2 v / sum w v` (reference coordinates; `w` a smooth bump of
+//! the distance from the axis, which keeps the weight per length along `x` even where
+//! the lattice is turned obliquely: with a sharp-edged prism the oblique speeds came out
+//! up to 7e-3 off, against 1e-5 with the bump): in the continuum
 //! `M(t) = M(0) + c^2 t^2`. The same holds on the lattice with `c` the long-wavelength
 //! speed: with `V(k, t)` the lattice sum `sum v_n exp(i k x_n)`, an acoustic branch
 //! `V(k, t) = V(k, 0) cos(w(k) t)`, and `M` is `-V''(0, t) / V(0, t)`, which only sees
@@ -18,8 +21,9 @@
 //! run stops when it has covered the distance from the faces to the core less two
 //! spacings (also for S waves: run on until their own pulse has covered that distance,
 //! the S speeds come out 3-12 % off); the ends lie five pulse widths beyond the pulses
-//! by then. Measured: the speeds do not move with the pulse width (1.5 to 3.5
-//! spacings: S speeds to the last digit printed, P speeds by 3e-5 at most).
+//! by then. Measured (with a sharp-edged core of half-width 2): the speeds do not move
+//! with the pulse width (1.5 to 3.5 spacings: S speeds to the last digit printed, P
+//! speeds by 3e-5 at most).
 
 use super::CaseResult;
 use crate::build::{build, SceneDim};
@@ -37,12 +41,12 @@ const RHO: f64 = 2700.0;
 const D: f64 = 1e-3;
 /// Pulse width `s`, spacings.
 const WIDTH: f64 = 2.5;
-/// Half-width of the core prism, spacings.
-const CORE: f64 = 2.0;
+/// Radius of the core about the block's axis, spacings.
+const CORE: f64 = 4.0;
 /// Pulse amplitude over the wave speed (the strain of the pulse).
 const AMPLITUDE: f64 = 1e-6;
 /// Tolerance on the speeds (formulation 12.4 expects at most 2 % dispersion error of a
-/// time of flight; this measurement has none, and every lattice is within 6e-4).
+/// time of flight; this measurement has none, and every lattice is within 6.2e-4).
 const TOL: f64 = 0.005;
 
 /// Which wave.
@@ -63,15 +67,22 @@ pub struct Case {
     /// `plane-strain`, `plane-stress` or none (3D).
     mode: Option<&'static str>,
     lattice: &'static str,
+    /// Lattice orientation (`[lattice] orientation`, degrees; empty: the lattice axes
+    /// along the block's).
+    orientation: &'static [f64],
     wave: Wave,
     /// Half-width of the block across the propagation, spacings.
     half_width: f64,
 }
 
-/// The cases (the same sizes quick or not: the runs are short).
+/// The cases (the same sizes quick or not: the runs are short): every lattice with its
+/// axes along the block's, in every stress mode, and each lattice turned obliquely to
+/// the propagation (plane strain in 2D), which an anisotropic lattice would not pass.
 pub fn cases(_quick: bool) -> Vec<Case> {
+    const OBLIQUE_3D: &[f64] = &[30.0, 20.0, 10.0];
+    const OBLIQUE_2D: &[f64] = &[30.0];
     let mut v = Vec::new();
-    let mut push = |dim, mode, lattice| {
+    let mut push = |dim, mode, lattice, orientation: &'static [f64]| {
         for wave in [Wave::P, Wave::S] {
             let w = match wave {
                 Wave::P => "p",
@@ -82,23 +93,35 @@ pub fn cases(_quick: bool) -> Vec<Case> {
                 Some(_) => "-ps",
                 None => "",
             };
+            let turned = if orientation.is_empty() {
+                ""
+            } else {
+                "-oblique"
+            };
             v.push(Case {
-                name: format!("wave-{w}-{lattice}{suffix}"),
+                name: format!("wave-{w}-{lattice}{suffix}{turned}"),
                 dim,
                 mode,
                 lattice,
+                orientation,
                 wave,
-                half_width: if dim == 3 { 12.0 } else { 24.0 },
+                half_width: if dim == 3 { 14.0 } else { 24.0 },
             });
         }
     };
     for lattice in ["fcc", "hcp", "sc"] {
-        push(3, None, lattice);
+        push(3, None, lattice, &[]);
     }
     for mode in ["plane-strain", "plane-stress"] {
         for lattice in ["hex", "square"] {
-            push(2, Some(mode), lattice);
+            push(2, Some(mode), lattice, &[]);
         }
+    }
+    for lattice in ["fcc", "hcp", "sc"] {
+        push(3, None, lattice, OBLIQUE_3D);
+    }
+    for lattice in ["hex", "square"] {
+        push(2, Some("plane-strain"), lattice, OBLIQUE_2D);
     }
     v
 }
@@ -161,11 +184,16 @@ impl Case {
         format!(
             "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
              [[material]]\nname = \"al\"\nyoung = {E:e}\npoisson = {NU}\ndensity = {RHO}\n\n\
-             [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
+             [lattice]\nkind = \"{}\"\nspacing = {D:e}\norientation = [{}]\n\n\
              [specimen]\nshape = {{ type = \"box\", lo = [{lo}], hi = [{}] }}\n\n\
              [run]\nsteps = 1\n",
             self.name,
             self.lattice,
+            self.orientation
+                .iter()
+                .map(|a| format!("{a:?}"))
+                .collect::<Vec<_>>()
+                .join(", "),
             hi.join(", ")
         )
     }
@@ -195,16 +223,25 @@ impl Case {
         };
         let c = self.expected();
         let v0 = AMPLITUDE * c;
-        let core: Vec<usize> = (0..n)
-            .filter(|&i| {
-                let r = s.automata.ref_pos[i];
-                axis.iter()
+        // The core: automata within `CORE` spacings of the axis, each weighted by a
+        // smooth bump of its distance `r` from it, `cos^2(pi r / (2 CORE d))`, so that
+        // the weight per length along `x` stays even where the lattice is oblique to
+        // the block (a sharp cut lets it jump as sites cross the prism's edge).
+        let core: Vec<(usize, f64)> = (0..n)
+            .filter_map(|i| {
+                let p = s.automata.ref_pos[i];
+                let r = axis
+                    .iter()
                     .enumerate()
-                    .all(|(k, a)| (r.get(k + 1) - a).abs() <= CORE * D)
+                    .map(|(k, a)| (p.get(k + 1) - a).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+                    / (CORE * D);
+                (r < 1.0).then(|| (i, (0.5 * std::f64::consts::PI * r).cos().powi(2)))
             })
             .collect();
         if core.is_empty() {
-            bail!("case {}: no automaton in the core prism", self.name);
+            bail!("case {}: no automaton in the core", self.name);
         }
         for i in 0..n {
             let x = s.automata.ref_pos[i].get(0) - x0;
@@ -213,9 +250,9 @@ impl Case {
         }
         let moment = |s: &mca_core::solver::Solver<Dm, LinearElastic>| {
             let (mut m0, mut m2) = (0.0, 0.0);
-            for &i in &core {
+            for &(i, weight) in &core {
                 let x = s.automata.ref_pos[i].get(0) - x0;
-                let v = s.automata.vel[i].get(component);
+                let v = weight * s.automata.vel[i].get(component);
                 m0 += v;
                 m2 += x * x * v;
             }
