@@ -7,7 +7,8 @@
 //!
 //! * rotated about the origin by a random rotation `Q`: centres `Q x`, velocities
 //!   `Q v`, spins `Q w` (2D: the same). After the run, positions, velocities and spins
-//!   must be those of the first run rotated, and the average stresses `Q s Q^T`;
+//!   must be those of the first run rotated, and the average stresses `Q s Q^T`. The
+//!   same with von Mises plasticity, most automata yielding (3D and plane strain);
 //! * scaled by a random factor `k` in lengths and times (spacing, centres, thickness in
 //!   2D, face areas `k^2`, volumes `k^3`, face moments `k^4`, time step `k`; velocities
 //!   unchanged, spins over `k`). Positions must be `k` times the first run's,
@@ -22,8 +23,10 @@ use crate::support::*;
 use mca_core::material::StressMode;
 use mca_core::math::{Real, SymTensor, VectorSpace};
 use mca_core::packing::Packing;
+use mca_core::response::ResponseFunction;
 use mca_core::solver::{MeanStressScheme, Solver, SolverConfig};
-use mca_models::LinearElastic;
+use mca_core::switching::Never;
+use mca_models::{HardeningSlope, LinearElastic, LinearHardening, VonMisesWilkins};
 
 /// Steps per case.
 const STEPS: u64 = 100;
@@ -49,9 +52,9 @@ fn converged(scene: &Scene<impl Setup>) -> SolverConfig {
 /// second's frame: `(positions / displacement, velocities / speed, spins / spin,
 /// stresses / stress)`.
 #[allow(clippy::type_complexity)]
-fn differences<D: Setup>(
-    a: &Solver<D, LinearElastic>,
-    b: &Solver<D, LinearElastic>,
+fn differences<D: Setup, R: ResponseFunction<D>>(
+    a: &Solver<D, R>,
+    b: &Solver<D, R>,
     pos: &dyn Fn(D::Vector) -> D::Vector,
     vel: &dyn Fn(D::Vector) -> D::Vector,
     spin: &dyn Fn(D::AngVector) -> D::AngVector,
@@ -108,9 +111,9 @@ fn scaled<D: Setup>(p: &Packing<D>, k: Real) -> Packing<D> {
     r
 }
 
-fn run_both<D: Setup>(
-    a: &mut Solver<D, LinearElastic>,
-    b: &mut Solver<D, LinearElastic>,
+fn run_both<D: Setup, R: ResponseFunction<D>>(
+    a: &mut Solver<D, R>,
+    b: &mut Solver<D, R>,
 ) -> TestResult {
     for _ in 0..STEPS {
         advance(a)?;
@@ -119,15 +122,20 @@ fn run_both<D: Setup>(
     Ok(())
 }
 
-fn check_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
-    let scene = Scene::<D>::new(case, mode);
-    let cfg = converged(&scene);
-    let mut a = scene.elastic(cfg);
+/// Runs `response` on the case's specimen and on the specimen rotated by a random
+/// rotation; returns the first run and the largest differences ([`differences`]).
+fn rotated_runs<D: Setup, R: ResponseFunction<D> + Clone>(
+    case: &Case,
+    scene: &Scene<D>,
+    response: R,
+    cfg: SolverConfig,
+) -> Result<(Solver<D, R>, [Real; 4]), TestCaseError> {
+    let mut a = Solver::new(&scene.packing, response.clone(), Never, cfg).unwrap();
     let mut rng = Rng::new(case.seed);
-    Motion::typical(&scene, STEPS).apply(&mut a, &mut rng);
+    Motion::typical(scene, STEPS).apply(&mut a, &mut rng);
     let axis = rng.axis::<D>();
     let q = D::rotation(&axis, std::f64::consts::PI * rng.uniform());
-    let mut b = scene.elastic_on(&rotated(&scene.packing, &q), cfg);
+    let mut b = Solver::new(&rotated(&scene.packing, &q), response, Never, cfg).unwrap();
     for i in 0..a.automata.owned {
         b.automata.vel[i] = D::rotate(&q, &a.automata.vel[i]);
         b.automata.angvel[i] = D::rotate_ang(&q, &a.automata.angvel[i]);
@@ -141,12 +149,16 @@ fn check_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
         &|w| D::rotate_ang(&q, &w),
         &|s| D::rotate_sym(&q, &s),
     );
-    for (what, v) in ["position", "velocity", "spin", "stress"].iter().zip(e) {
-        report(&format!("rotated problem: {what}"), v);
+    Ok((a, e))
+}
+
+fn assert_rotated(what: &str, e: [Real; 4]) -> TestResult {
+    for (quantity, v) in ["position", "velocity", "spin", "stress"].iter().zip(e) {
+        report(&format!("rotated {what}: {quantity}"), v);
     }
     prop_assert!(
         e.iter().all(|&v| v <= TOL),
-        "rotated run differs from the rotated results: positions {:e}, velocities {:e}, \
+        "rotated {what} differs from the rotated results: positions {:e}, velocities {:e}, \
          spins {:e}, stresses {:e}",
         e[0],
         e[1],
@@ -154,6 +166,45 @@ fn check_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
         e[3]
     );
     Ok(())
+}
+
+fn check_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
+    let scene = Scene::<D>::new(case, mode);
+    let response = LinearElastic::single(scene.material);
+    let (_, e) = rotated_runs(case, &scene, response, converged(&scene))?;
+    assert_rotated("elastic problem", e)
+}
+
+/// The same with von Mises plasticity (linear hardening) whose initial yield stress is
+/// a tenth of the largest stress the elastic run reaches, so that most automata yield
+/// (measured: 25-100 %); the consistent return is iterated to 1e-12, so that both runs
+/// converge alike (measured: the same pass counts, stresses within 6.6e-12). At a
+/// hundredth the return no longer converges within the passes, and the two runs part.
+fn check_plastic_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
+    let scene = Scene::<D>::new(case, mode);
+    let mut cfg = converged(&scene);
+    cfg.plastic.tol = 1e-12;
+    cfg.plastic.max_passes = 500;
+    let m = scene.material;
+    // Stresses of the typical motion reach about 1e-2 E.
+    let sigma_y = 1e-3 * m.young;
+    let hardening =
+        LinearHardening::new(sigma_y, HardeningSlope::Tangent(0.1 * m.young), &m).unwrap();
+    let response = VonMisesWilkins::single(m, hardening).unwrap();
+    let (a, e) = rotated_runs(case, &scene, response, cfg)?;
+    let yielded = a.automata.state[..a.automata.owned]
+        .iter()
+        .filter(|st| st.eps_p > 0.0)
+        .count();
+    report(
+        "rotated plastic problem: yielded fraction",
+        yielded as Real / a.automata.owned as Real,
+    );
+    prop_assert!(
+        yielded > 0,
+        "no automaton yielded: the plastic case tests nothing"
+    );
+    assert_rotated("plastic problem", e)
 }
 
 fn check_scaling<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
@@ -207,4 +258,8 @@ fn check_scaling<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
 }
 
 invariant!(rotation, check_rotation, 8);
+// Plane-stress plasticity is not implemented (formulation 6.5).
+invariant!(plastic_rotation, check_plastic_rotation, 6;
+    three_d: D3 ThreeD,
+    plane_strain: D2 PlaneStrain);
 invariant!(scaling, check_scaling, 8);
