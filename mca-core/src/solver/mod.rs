@@ -410,7 +410,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 self.scatter_all();
             }
             // The trial stresses, or the final ones of the consistent return.
-            let passes = self.plastic_correction();
+            let passes = self.plastic_correction()?;
             if !S::ACTIVE {
                 if passes > 0 {
                     self.gather_forces_of_resplit();

@@ -78,6 +78,18 @@ use rayon::prelude::*;
 
 use super::config::PlasticIteration;
 use super::plastic_zone::HotChunks;
+use crate::error::{Error, Result};
+
+/// Residual above which a growing return counts as diverged: a gathered equivalent
+/// stress off its returned one by more than itself.
+const DIVERGED: Real = 1.0;
+
+/// Growth over the step's smallest residual beyond which a residual above [`DIVERGED`]
+/// counts as diverged. Measured on a diverging step (plane strain, `nu = -0.3`, trial
+/// stresses about five times the yield stress): the residual fell to 0.055 at pass 10,
+/// then grew every few passes, past 1 at pass 33 and to 15 at pass 50, after which the
+/// run blew up.
+const DIVERGED_GROWTH: Real = 10.0;
 
 /// The last two corrector passes of an automaton, for the Anderson mixing of its
 /// factor `M`: the last pass first, then the pass before. 40 bytes.
@@ -338,25 +350,63 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     /// the number of corrector passes made (0 when no automaton yielded: the trial
     /// stresses are final). Afterwards `automata.stress` and `pivot` hold the
     /// final stresses.
-    pub(super) fn plastic_correction(&mut self) -> u32 {
+    ///
+    /// An iteration that diverges (a residual above [`DIVERGED`] and more than
+    /// [`DIVERGED_GROWTH`] times the smallest of the step's earlier passes) stops the step
+    /// with [`Error::Unstable`], naming the automaton with the smallest factor `M`.
+    pub(super) fn plastic_correction(&mut self) -> Result<u32> {
         let n = self.automata.len();
         self.plastic_work.fit(n);
         if !self.trial_return() {
-            return 0;
+            return Ok(0);
         }
         let PlasticIteration {
             tol, max_passes, ..
         } = self.config.plastic;
         let mut passes = 0;
+        let mut best = (Real::INFINITY, 0);
         loop {
             self.resplit_pairs();
             passes += 1;
             let (residual, gamma) = self.gather_and_return();
             if residual <= tol || passes >= max_passes.max(1) {
                 self.keep_return_ratio();
-                return passes;
+                return Ok(passes);
+            }
+            if residual < best.0 {
+                best = (residual, passes);
+            }
+            if !(residual <= DIVERGED || residual <= DIVERGED_GROWTH * best.0) {
+                return Err(self.diverged(residual, passes, best));
             }
             self.commit_return(gamma);
+        }
+    }
+
+    /// The error of a diverging return at `passes` with `residual`, the smallest residual
+    /// of the step and its pass being `best`.
+    fn diverged(&self, residual: Real, passes: u32, best: (Real, u32)) -> Error {
+        let rf = &self.automata.return_factor[..self.automata.owned];
+        let automaton = (0..rf.len())
+            .min_by(|&a, &b| rf[a].total_cmp(&rf[b]))
+            .unwrap_or(0);
+        Error::Unstable {
+            step: self.step + 1,
+            automaton,
+            why: format!(
+                "the consistent plastic return diverged: its residual (largest relative \
+                 difference of a gathered equivalent stress from the returned one) fell to \
+                 {:.3e} at pass {} and grew to {residual:.3e} at pass {passes}; the automaton \
+                 named has the smallest return factor, M = {:.3e}",
+                best.0, best.1, rf[automaton]
+            ),
+            hint: "a step that loads automata far beyond yield, which the iteration of \
+                   formulation 6.3 does not always survive (seen with Poisson's ratios below \
+                   zero at trial stresses several times the yield stress): a smaller \
+                   `[run] time_step` or `safety`, or `plastic_max_passes` of 10-20, which \
+                   stops the passes before they grow (the stresses then lie off the yield \
+                   surface by the residual reached)"
+                .into(),
         }
     }
 

@@ -1,6 +1,7 @@
 //! The blow-up watch of the solver (`Solver::check_watch`): it stops a run above the
 //! stability limit, with too much overlap or with non-finite values, names the step,
-//! the automaton and the likely cause, and never stops a correct run.
+//! the automaton and the likely cause, and never stops a correct run. A consistent
+//! plastic return that diverges stops the step it diverges in.
 
 use crate::support::*;
 use mca_core::error::Error;
@@ -8,7 +9,7 @@ use mca_core::material::StressMode;
 use mca_core::math::{Real, VectorSpace, D2, D3};
 use mca_core::solver::critical_time_step;
 use mca_core::switching::Never;
-use mca_models::LinearElastic;
+use mca_models::{HardeningSlope, LinearElastic, LinearHardening, VonMisesWilkins};
 
 fn scene<D: Setup>(kind: usize, sides: Real, mode: StressMode) -> Scene<D> {
     let case = Case {
@@ -149,4 +150,57 @@ fn detects_non_finite_values() {
         }
         other => panic!("expected a non-finite alarm, got {other:?}"),
     }
+}
+
+/// Plane strain, `nu = -0.3`, von Mises with a yield stress of `1e-4 E`: the random
+/// state of [`Motion::typical`] loads most automata several times beyond yield in the
+/// first step, and the iteration of the consistent return (formulation 6.3) diverges
+/// there (its residual falls to about 0.05, then grows past 1). Without the guard the
+/// run blew up in that step (kinetic energy 1e60 J and more). With `plastic_max_passes`
+/// 10 the same state runs on, and with a yield stress of `1e-3 E` the return converges.
+#[test]
+fn detects_a_diverging_plastic_return() {
+    let case = Case {
+        kind: 1,
+        spacing: 1e-3,
+        thickness: 1.0,
+        sides: [14.5, 10.7, 15.3],
+        corner: [0.0; 3],
+        angles: [162.1, 0.0, 0.0],
+        young: 7.2e9,
+        poisson: -0.3,
+        density: 11_500.0,
+        seed: 15_624_843_133_702_477_504,
+    };
+    let sc = Scene::<D2>::new(&case, StressMode::PlaneStrain);
+    let run = |yield_ratio: Real, max_passes: u32| {
+        let m = sc.material;
+        let hardening = LinearHardening::new(
+            yield_ratio * m.young,
+            HardeningSlope::Tangent(0.1 * m.young),
+            &m,
+        )
+        .unwrap();
+        let mut cfg = sc.config();
+        cfg.check_every = 1;
+        cfg.plastic.max_passes = max_passes;
+        let response = VonMisesWilkins::single(m, hardening).unwrap();
+        let mut s = mca_core::solver::Solver::new(&sc.packing, response, Never, cfg).unwrap();
+        let mut rng = Rng::new(case.seed);
+        Motion::typical(&sc, 100).apply(&mut s, &mut rng);
+        for _ in 0..5 {
+            s.advance()?;
+        }
+        Ok::<_, Error>(s.timers.max_plastic_passes)
+    };
+    match run(1e-4, 50) {
+        Err(Error::Unstable { step, why, .. }) => {
+            assert_eq!(step, 1);
+            assert!(why.contains("plastic return diverged"), "{why}");
+        }
+        other => panic!("expected a diverging plastic return, got {other:?}"),
+    }
+    assert_eq!(run(1e-4, 10).expect("ten passes run on"), 10);
+    let passes = run(1e-3, 50).expect("converges");
+    assert!(passes < 50, "{passes} passes at 1e-3 E");
 }
