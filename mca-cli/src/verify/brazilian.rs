@@ -145,8 +145,7 @@ impl Case {
 
     /// Runs the case and compares with the Hondros centre tension.
     pub fn run(&self) -> Result<Vec<CaseResult>> {
-        let scene: Scene =
-            toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
+        let scene = super::case_scene(self.name, &self.scene())?;
         let start = std::time::Instant::now();
         let out = split(&scene, self.radius())?;
         let wall = start.elapsed().as_secs_f64();

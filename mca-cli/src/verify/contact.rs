@@ -21,7 +21,7 @@ use super::CaseResult;
 use crate::build::{build, SceneDim};
 use crate::runner;
 use crate::scene::Scene;
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use mca_core::math::{Dim, Real, D2, D3};
 use mca_core::solver::Solver;
 use mca_core::switching::Never;
@@ -170,8 +170,7 @@ impl Case {
 
     /// Runs the case.
     pub fn run(&self) -> Result<Vec<CaseResult>> {
-        let scene: Scene =
-            toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
+        let scene = super::case_scene(self.name, &self.scene())?;
         let start = std::time::Instant::now();
         let rows = match self.kind {
             Kind::Sliding => sliding(&scene)?,

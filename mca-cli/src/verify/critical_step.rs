@@ -14,7 +14,7 @@
 use super::CaseResult;
 use crate::build::{build, SceneDim};
 use crate::scene::Scene;
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use mca_core::implicit::{LanczosOptions, LinearModel};
 use mca_core::math::{D2, D3};
 
@@ -104,8 +104,7 @@ impl Case {
 
     /// Runs the case.
     pub fn run(&self) -> Result<Vec<CaseResult>> {
-        let scene: Scene =
-            toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
+        let scene = super::case_scene(&self.name, &self.scene())?;
         match self.dim {
             2 => self.measure::<D2>(&scene),
             _ => self.measure::<D3>(&scene),

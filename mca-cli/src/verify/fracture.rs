@@ -330,8 +330,7 @@ impl Case {
 
     /// Runs the case and compares with 12.7.
     pub fn run(&self) -> Result<Vec<CaseResult>> {
-        let scene: Scene =
-            toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
+        let scene = super::case_scene(self.name, &self.scene())?;
         let Some(f) = &scene.fracture else {
             bail!("case {}: no [fracture]", self.name);
         };

@@ -89,6 +89,11 @@ impl CaseResult {
     }
 }
 
+/// The scene of a case from its text; a parse error names the case.
+fn case_scene(name: &str, text: &str) -> Result<crate::scene::Scene> {
+    toml::from_str(text).map_err(|e| anyhow::anyhow!("case {name}: {e}"))
+}
+
 /// Writes the scene file of every case into `dir` (to rerun one with `mca run`).
 pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir)?;

@@ -13,7 +13,7 @@ use crate::build::{build, Built, SceneDim};
 use crate::registry::plastic_model;
 use crate::runner::{self, RunOptions, RunReport};
 use crate::scene::Scene;
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use mca_core::material::IsotropicElastic;
 use mca_core::math::{D2, D3};
 use mca_core::switching::Never;
@@ -259,8 +259,7 @@ impl Case {
     pub fn run(&self, figures: &mut Vec<Figure>) -> Result<Vec<CaseResult>> {
         let m = self.mat;
         let (e_mod, sy, peak_strain) = (m.young, m.yield_stress, m.peak);
-        let scene: Scene =
-            toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
+        let scene = super::case_scene(self.name, &self.scene())?;
         let start = std::time::Instant::now();
         let shear = self.load == PathLoad::Shear;
         let (curve, automata) = match self.dim {

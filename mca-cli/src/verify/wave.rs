@@ -200,15 +200,17 @@ impl Case {
 
     /// Runs the case.
     pub fn run(&self) -> Result<Vec<CaseResult>> {
-        let scene: Scene =
-            toml::from_str(&self.scene()).map_err(|e| anyhow!("case {}: {e}", self.name))?;
-        match self.dim {
-            2 => self.measure::<D2>(&scene),
-            _ => self.measure::<D3>(&scene),
-        }
+        let scene = super::case_scene(&self.name, &self.scene())?;
+        let row = if self.dim == 2 {
+            self.measure::<D2>(&scene)?
+        } else {
+            self.measure::<D3>(&scene)?
+        };
+        Ok(vec![row])
     }
 
-    fn measure<Dm: SceneDim>(&self, scene: &Scene) -> Result<Vec<CaseResult>> {
+    /// Runs the pulse and measures the speed.
+    fn measure<Dm: SceneDim>(&self, scene: &Scene) -> Result<CaseResult> {
         let start = std::time::Instant::now();
         let b = build::<Dm>(scene)?;
         let model = LinearElastic::new(b.materials.clone())?;
@@ -280,7 +282,7 @@ impl Case {
             Wave::S => "s_wave_speed",
         };
         let wall = start.elapsed().as_secs_f64();
-        Ok(vec![CaseResult::new(
+        Ok(CaseResult::new(
             &self.name,
             &self.dimension(),
             self.lattice,
@@ -290,7 +292,7 @@ impl Case {
             Some(TOL),
             n,
             wall,
-        )])
+        ))
     }
 }
 
