@@ -43,6 +43,13 @@ pub fn write(out: &Path, scene: &Scene, info: &SceneInfo, report: &RunReport) ->
         "checkpoints": report.checkpoints,
         "restarted_from": report.restarted_from,
         "plots": report.plots,
+        "plastic": {
+            "yielding_steps": report.timers.plastic_steps,
+            "passes": report.timers.plastic_passes,
+            "max_passes": report.timers.max_plastic_passes,
+            "unconverged_steps": report.timers.plastic_unconverged,
+            "worst_residual": report.timers.plastic_worst_residual,
+        },
         "final": last,
     });
     atomic::write(
@@ -80,6 +87,16 @@ pub fn print(out: &Path, info: &SceneInfo, report: &RunReport) {
         println!("  {name:<20} {t:>9.3} s {:>6.1} %", 100.0 * t / total);
     }
     println!("  {:<20} {:>9.3} s", "output", report.output_s);
+    let t = &report.timers;
+    if t.plastic_unconverged > 0 {
+        println!(
+            "warning: the plastic return stopped at `plastic_max_passes` above \
+             `plastic_tolerance` in {} of {} yielding steps (largest residual {:.3e}): those \
+             stresses lie off the yield surface by up to that fraction; raise \
+             `plastic_max_passes` or lower the time step",
+            t.plastic_unconverged, t.plastic_steps, t.plastic_worst_residual
+        );
+    }
     println!(
         "wrote {} ({} frames, {} checkpoints, {} plots)",
         out.display(),

@@ -370,6 +370,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             passes += 1;
             let (residual, gamma) = self.gather_and_return();
             if residual <= tol || passes >= max_passes.max(1) {
+                if residual > tol && max_passes > 1 {
+                    let t = &mut self.timers;
+                    t.plastic_unconverged += 1;
+                    t.plastic_worst_residual = t.plastic_worst_residual.max(residual);
+                }
                 self.keep_return_ratio();
                 return Ok(passes);
             }

@@ -30,6 +30,11 @@ pub struct Timers {
     pub plastic_steps: u64,
     /// Most plastic corrector passes of one step.
     pub max_plastic_passes: u32,
+    /// Steps whose plastic return stopped at `plastic.max_passes` (above 1) with a
+    /// residual above `plastic.tol`.
+    pub plastic_unconverged: u64,
+    /// Largest residual at such a stop (relative).
+    pub plastic_worst_residual: f64,
     /// Steps counted.
     pub steps: u64,
 }
