@@ -157,7 +157,8 @@ fn detects_non_finite_values() {
 /// first step, and the iteration of the consistent return (formulation 6.3) diverges
 /// there (its residual falls to about 0.05, then grows past 1). Without the guard the
 /// run blew up in that step (kinetic energy 1e60 J and more). With `plastic_max_passes`
-/// 10 the same state runs on, and with a yield stress of `1e-3 E` the return converges.
+/// 10 the same state runs on (its unconverged steps counted), and with a yield stress of
+/// `1e-3 E` the return converges.
 #[test]
 fn detects_a_diverging_plastic_return() {
     let case = Case {
@@ -191,7 +192,7 @@ fn detects_a_diverging_plastic_return() {
         for _ in 0..5 {
             s.advance()?;
         }
-        Ok::<_, Error>(s.timers.max_plastic_passes)
+        Ok::<_, Error>(s.timers)
     };
     match run(1e-4, 50) {
         Err(Error::Unstable { step, why, .. }) => {
@@ -200,7 +201,16 @@ fn detects_a_diverging_plastic_return() {
         }
         other => panic!("expected a diverging plastic return, got {other:?}"),
     }
-    assert_eq!(run(1e-4, 10).expect("ten passes run on"), 10);
-    let passes = run(1e-3, 50).expect("converges");
-    assert!(passes < 50, "{passes} passes at 1e-3 E");
+    // Ten passes run on; the steps they leave above the tolerance are counted.
+    let t = run(1e-4, 10).expect("ten passes run on");
+    assert_eq!(t.max_plastic_passes, 10);
+    assert!(t.plastic_unconverged > 0 && t.plastic_unconverged <= t.plastic_steps);
+    assert!(t.plastic_worst_residual > 1e-5);
+    let t = run(1e-3, 50).expect("converges");
+    assert!(
+        t.max_plastic_passes < 50,
+        "{} passes at 1e-3 E",
+        t.max_plastic_passes
+    );
+    assert_eq!(t.plastic_unconverged, 0);
 }
