@@ -27,6 +27,7 @@ use mca_core::response::ResponseFunction;
 use mca_core::solver::{MeanStressScheme, Solver, SolverConfig};
 use mca_core::switching::Never;
 use mca_models::{HardeningSlope, LinearElastic, LinearHardening, VonMisesWilkins};
+use proptest::prop_assume;
 
 /// Steps per case.
 const STEPS: u64 = 100;
@@ -141,6 +142,19 @@ fn rotated_runs<D: Setup, R: ResponseFunction<D> + Clone>(
         b.automata.angvel[i] = D::rotate_ang(&q, &a.automata.angvel[i]);
     }
     run_both(&mut a, &mut b)?;
+    // A return stopped by its pass limit is not a function of the state to round-off,
+    // so the comparison only holds where every step converged.
+    let unconverged = a.timers.plastic_unconverged + b.timers.plastic_unconverged;
+    report("rotated: unconverged plastic steps", unconverged as Real);
+    let worst = a
+        .timers
+        .plastic_worst_residual
+        .max(b.timers.plastic_worst_residual);
+    let why = format!(
+        "the plastic return stopped unconverged in {unconverged} steps (largest residual \
+         {worst:e})"
+    );
+    prop_assume!(unconverged == 0, "{}", why);
     let e = differences(
         &a,
         &b,
@@ -178,8 +192,11 @@ fn check_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
 /// The same with von Mises plasticity (linear hardening) whose initial yield stress is
 /// a tenth of the largest stress the elastic run reaches, so that most automata yield
 /// (measured: 25-100 %); the consistent return is iterated to 1e-12, so that both runs
-/// converge alike (measured: the same pass counts, stresses within 6.6e-12). At a
-/// hundredth the return no longer converges within the passes, and the two runs part.
+/// converge alike (measured: the same pass counts, stresses within 6.6e-12). Cases in
+/// which a step's return stops at its 500 passes unconverged are rejected: there the
+/// two runs part (measured on a small square specimen at `nu = 0.41`: 16-19 such steps,
+/// residuals up to 0.33, stresses 3e-3 to 9e-3 apart). At a hundredth of the stress
+/// that happens in most cases.
 fn check_plastic_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
     let scene = Scene::<D>::new(case, mode);
     let mut cfg = converged(&scene);
