@@ -20,6 +20,7 @@
 //! does not pick a different sweep count in the two runs.
 
 use crate::support::*;
+use mca_core::error::Error;
 use mca_core::material::StressMode;
 use mca_core::math::{Real, SymTensor, VectorSpace};
 use mca_core::packing::Packing;
@@ -112,13 +113,23 @@ fn scaled<D: Setup>(p: &Packing<D>, k: Real) -> Packing<D> {
     r
 }
 
+/// Runs both solvers `STEPS` steps. A plastic return that diverges (an error the
+/// solver reports, `watch::detects_a_diverging_plastic_return`) rejects the case: it
+/// says nothing of the frame; any other error fails it.
 fn run_both<D: Setup, R: ResponseFunction<D>>(
     a: &mut Solver<D, R>,
     b: &mut Solver<D, R>,
 ) -> TestResult {
-    for _ in 0..STEPS {
-        advance(a)?;
-        advance(b)?;
+    for step in 1..=STEPS {
+        for s in [&mut *a, &mut *b] {
+            match s.advance() {
+                Ok(()) => {}
+                Err(Error::Unstable { why, .. }) if why.contains("plastic return diverged") => {
+                    return Err(TestCaseError::reject(format!("step {step}: {why}")));
+                }
+                Err(e) => return Err(TestCaseError::fail(format!("step {step}: {e}"))),
+            }
+        }
     }
     Ok(())
 }
