@@ -290,10 +290,7 @@ impl Case {
     }
 
     fn dimension(&self) -> String {
-        match self.mode {
-            None => "3d".into(),
-            Some(m) => format!("2d-{m}"),
-        }
+        super::dimension_name(self.mode)
     }
 
     /// The scene text of the case.

@@ -89,6 +89,15 @@ impl CaseResult {
     }
 }
 
+/// The `dimension` of a case's results: `3d` without a 2D stress mode, else
+/// `2d-plane-strain` or `2d-plane-stress`.
+fn dimension_name(mode: Option<&str>) -> String {
+    match mode {
+        None => "3d".into(),
+        Some(m) => format!("2d-{m}"),
+    }
+}
+
 /// The scene of a case from its text; a parse error names the case.
 fn case_scene(name: &str, text: &str) -> Result<crate::scene::Scene> {
     toml::from_str(text).map_err(|e| anyhow::anyhow!("case {name}: {e}"))

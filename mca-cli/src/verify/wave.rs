@@ -25,12 +25,13 @@
 //! with the pulse width (1.5 to 3.5 spacings: S speeds to the last digit printed, P
 //! speeds by 3e-5 at most).
 
+use super::plastic::fit;
 use super::CaseResult;
 use crate::build::{build, SceneDim};
 use crate::runner;
 use crate::scene::Scene;
 use anyhow::{anyhow, bail, Result};
-use mca_core::math::{Real, VectorSpace, D2, D3};
+use mca_core::math::{VectorSpace, D2, D3};
 use mca_core::switching::Never;
 use mca_models::LinearElastic;
 
@@ -129,10 +130,7 @@ pub fn cases(_quick: bool) -> Vec<Case> {
 impl Case {
     /// `3d`, `2d-plane-strain` or `2d-plane-stress`.
     fn dimension(&self) -> String {
-        match self.mode {
-            None => "3d".into(),
-            Some(m) => format!("2d-{m}"),
-        }
+        super::dimension_name(self.mode)
     }
 
     /// The continuum speed of formulation 12.4, m/s.
@@ -276,7 +274,7 @@ impl Case {
         }
         // A pulse that does not spread (or a slope that is not a number) reads as speed 0,
         // which fails the comparison.
-        let measured = fit_slope(&samples).max(0.0).sqrt();
+        let measured = fit(&samples).0.max(0.0).sqrt();
         let quantity = match self.wave {
             Wave::P => "p_wave_speed",
             Wave::S => "s_wave_speed",
@@ -294,21 +292,6 @@ impl Case {
             wall,
         ))
     }
-}
-
-/// Slope of the least-squares line through `(x, y)`.
-fn fit_slope(samples: &[(Real, Real)]) -> Real {
-    let n = samples.len() as Real;
-    let (sx, sy) = samples
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
-    let (mx, my) = (sx / n, sy / n);
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (x, y) in samples {
-        sxy += (x - mx) * (y - my);
-        sxx += (x - mx) * (x - mx);
-    }
-    sxy / sxx
 }
 
 #[cfg(test)]
@@ -337,9 +320,7 @@ mod tests {
 
     #[test]
     fn the_fit_recovers_a_line() {
-        let pts: Vec<(Real, Real)> = (0..20)
-            .map(|k| (k as Real, 3.0 + 2.5 * k as Real))
-            .collect();
-        assert!((fit_slope(&pts) - 2.5).abs() < 1e-12);
+        let pts: Vec<(f64, f64)> = (0..20).map(|k| (k as f64, 3.0 + 2.5 * k as f64)).collect();
+        assert!((fit(&pts).0 - 2.5).abs() < 1e-12);
     }
 }
