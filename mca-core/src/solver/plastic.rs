@@ -26,8 +26,10 @@
 //!    `|dev sigma_i|` and `M_rr |dev T_i|` (for von Mises, between `sigma_int` and the
 //!    current yield stress `sigma_y`; 0 for an elastic automaton with `M = 1`);
 //! 5. stop when the largest residual is at most `tol` ([`PlasticIteration`], default
-//!    1e-5) or after `max_passes` re-splits (default 50); otherwise take
-//!    `p_3 = mean(T_i)` and the plain update `g_i`, the `M` for which the gathered
+//!    1e-5) or after `max_passes` re-splits (default 50); otherwise move `p_3`
+//!    towards `mean(T_i)` by `2 M / (1 + M)` of the way (`relaxed_pivot`: the plain
+//!    substitution oscillates with growing amplitude where `M` is small) and take the
+//!    plain update `g_i`, the `M` for which the gathered
 //!    deviator `dev(p_3 F) + M dev(T_i - p_3 F)` has the returned magnitude
 //!    (`g = M_rr` for a complete neighbourhood; a quadratic in `M` at free surfaces,
 //!    where `dev F != 0`), mix it with the two previous passes (Anderson(2):
@@ -55,8 +57,9 @@
 //! belongs to the final split: at convergence every automaton's gathered deviator has
 //! the magnitude of its own radial return, `sigma_int = sigma_y(eps_p_n+1)` within `tol`
 //! for yielding automata, and `Delta eps_p = (sigma_int(T) - sigma_int)/(3 G)` (6.4).
-//! The return changes no mean stress: with `p_3 = mean(T_i)` the radial map keeps the
-//! mean of the consistent trial (exactly for complete neighbourhoods). The pivot
+//! The return changes no mean stress: with `p_3 = mean(T_i)` (the fixed point of its
+//! relaxed update) the radial map keeps the mean of the consistent trial (exactly for
+//! complete neighbourhoods). The pivot
 //! increments `Delta p` of the elastic predictor (4.2) are not re-solved (the
 //! `4.2 <-> 6` coupling is not iterated): the deformation moved between the sides of a
 //! face changes their volumetric strains, and hence the consistent trials' means, in
@@ -85,10 +88,11 @@ use crate::error::{Error, Result};
 const DIVERGED: Real = 1.0;
 
 /// Growth over the step's smallest residual beyond which a residual above [`DIVERGED`]
-/// counts as diverged. Measured on a diverging step (plane strain, `nu = -0.3`, trial
-/// stresses about five times the yield stress): the residual fell to 0.055 at pass 10,
-/// then grew every few passes, past 1 at pass 33 and to 15 at pass 50, after which the
-/// run blew up.
+/// counts as diverged. Measured on a step that diverged before the side pivot was
+/// relaxed (plane strain, `nu = -0.3`, trial stresses far beyond the yield stress): the
+/// residual fell to 0.055 at pass 10, then grew every few passes, past 1 at pass 33 and
+/// to 15 at pass 50, after which the run blew up. With the relaxation that step
+/// converges; returns still diverge at trial stresses about a thousand times yield.
 const DIVERGED_GROWTH: Real = 10.0;
 
 /// The last two corrector passes of an automaton, for the Anderson mixing of its
@@ -328,6 +332,26 @@ fn surface_factor(a: &Sym3, b: &Sym3, t: Real, m_rr: Real) -> Real {
     }
 }
 
+/// The side pivot of the next re-split: the last one `p3` moved towards the plain update
+/// `p3n` (the mean of the consistent trial) by `2 M / (1 + M)` of the step, with `m` the
+/// automaton's next factor.
+///
+/// The plain update amplifies the pivot's error: the consistent trial
+/// `p_3 F + (sigma - p_3 F) / M` divides the part of the gathered mean that the re-split
+/// leaves to the neighbours by `M`, so alone the update maps an error `e` in `p_3` to
+/// about `-(1/M - 1) (1 - s) e`, with `s` the automaton's share of its faces' compliance.
+/// That is an oscillation that grows for `M < 1/2` at `s = 0`, and it made the return
+/// diverge at trial stresses far beyond the yield stress (28 of 40 random violent states
+/// at `sigma_y = 1e-4 E` diverged without it, none with it). The
+/// relaxation `1 / (1 - lambda)` of that slope at `s = 1/2` is `2 M / (1 + M)`: 1 for an
+/// elastic automaton, so a return near the surface is unchanged, and it removes the
+/// oscillation for any `s` (the relaxed slope `1 - omega (1 - lambda)` stays in `(-1, 1)`).
+#[inline]
+fn relaxed_pivot(p3: Real, p3n: Real, m: Real) -> Real {
+    let omega = 2.0 * m / (1.0 + m);
+    p3 + omega * (p3n - p3)
+}
+
 /// The radial map `p_3 + M (sigma_zz^tr - p_3)` of the trial `sigma_zz` (PE-3, Pa)
 /// with each automaton's `(M, p_3)` of `next`, into `sigma_zz`, for the automata that
 /// `pick(a, M)` selects (the others keep theirs).
@@ -406,8 +430,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 best.0, best.1, rf[automaton]
             ),
             hint: "a step that loads automata far beyond yield, which the iteration of \
-                   formulation 6.3 does not always survive (seen with Poisson's ratios below \
-                   zero at trial stresses several times the yield stress): a smaller \
+                   formulation 6.3 does not always survive (seen at trial stresses about a \
+                   thousand times the yield stress): a smaller \
                    `[run] time_step` or `safety`, or `plastic_max_passes` of 10-20, which \
                    stops the passes before they grow (the stresses then lie off the yield \
                    surface by the residual reached)"
@@ -662,7 +686,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let w = &mut self.plastic_work;
         let owned = au.owned;
         let clock = w.pass_clock;
-        let (affected, szz_trial) = (&w.affected, &w.szz_trial);
+        let (affected, szz_trial, pivot3) = (&w.affected, &w.szz_trial, &w.pivot3);
         let rf = &au.return_factor;
         // The chunks without a marked end have no affected automaton.
         let zone = &w.zone;
@@ -697,7 +721,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         g
                     };
                     history[l].push(m, f, clock);
-                    next[l] = (m_new, p3);
+                    next[l] = (m_new, relaxed_pivot(pivot3[a], p3, m_new));
                 }
             });
         if zz {

@@ -11,7 +11,8 @@
 //!   [`affine`] (patch test), [`permutation`] (renumbered automata and pairs),
 //!   [`frame`] (the whole problem rotated, or scaled in lengths and times).
 //! * Numerical stability: [`stable_dt`] (the stable-step estimate against the exact
-//!   critical step of small systems), [`watch`] (blow-up detection).
+//!   critical step of small systems), [`watch`] (blow-up detection), [`plastic_return`]
+//!   (the consistent return on states far beyond yield).
 
 // Index loops mirror the component formulas of the formulation.
 #![allow(clippy::needless_range_loop)]
@@ -25,6 +26,7 @@ mod energy;
 mod frame;
 mod momentum;
 mod permutation;
+mod plastic_return;
 mod rigid;
 mod stable_dt;
 mod symmetry;

@@ -152,26 +152,28 @@ fn detects_non_finite_values() {
     }
 }
 
-/// Plane strain, `nu = -0.3`, von Mises with a yield stress of `1e-4 E`: the random
-/// state of [`Motion::typical`] loads most automata several times beyond yield in the
-/// first step, and the iteration of the consistent return (formulation 6.3) diverges
-/// there (its residual falls to about 0.05, then grows past 1). Without the guard the
-/// run blew up in that step (kinetic energy 1e60 J and more). With `plastic_max_passes`
-/// 10 the same state runs on (its unconverged steps counted), and with a yield stress of
-/// `1e-3 E` the return converges.
+/// Plane strain on a square lattice, `nu = -0.24`, von Mises with a yield stress of
+/// `1e-5 E`: the random state of [`Motion::typical`] (stresses up to about `1e-2 E`)
+/// loads automata up to a thousand times beyond yield, and within a few steps the
+/// iteration of the consistent return (formulation 6.3) diverges (its residual grows
+/// past 1 after falling). Without the guard such runs blew up (kinetic energy 1e60 J and
+/// more). With `plastic_max_passes` 10 the same state runs on (its unconverged steps
+/// counted), and with a yield stress of `1e-3 E` the return converges. (The case of
+/// this test before the relaxed side pivot, `nu = -0.3` at `1e-4 E`, now converges.)
 #[test]
 fn detects_a_diverging_plastic_return() {
+    const STEPS: u64 = 10;
     let case = Case {
-        kind: 1,
-        spacing: 1e-3,
-        thickness: 1.0,
-        sides: [14.5, 10.7, 15.3],
+        kind: 0,
+        spacing: 0.00036433248615518065,
+        thickness: 2.9628331152288916,
+        sides: [10.756401706470072, 8.036595134393776, 11.05020409465323],
         corner: [0.0; 3],
-        angles: [162.1, 0.0, 0.0],
-        young: 7.2e9,
-        poisson: -0.3,
-        density: 11_500.0,
-        seed: 15_624_843_133_702_477_504,
+        angles: [-10.736765596495474, 57.78641812441853, 123.24168134048472],
+        young: 10696952118.300482,
+        poisson: -0.2412363601186177,
+        density: 14131.715892134369,
+        seed: 2331442131273793983,
     };
     let sc = Scene::<D2>::new(&case, StressMode::PlaneStrain);
     let run = |yield_ratio: Real, max_passes: u32| {
@@ -189,20 +191,20 @@ fn detects_a_diverging_plastic_return() {
         let mut s = mca_core::solver::Solver::new(&sc.packing, response, Never, cfg).unwrap();
         let mut rng = Rng::new(case.seed);
         Motion::typical(&sc, 100).apply(&mut s, &mut rng);
-        for _ in 0..5 {
+        for _ in 0..STEPS {
             s.advance()?;
         }
         Ok::<_, Error>(s.timers)
     };
-    match run(1e-4, 50) {
+    match run(1e-5, 200) {
         Err(Error::Unstable { step, why, .. }) => {
-            assert_eq!(step, 1);
+            assert!(step <= STEPS);
             assert!(why.contains("plastic return diverged"), "{why}");
         }
         other => panic!("expected a diverging plastic return, got {other:?}"),
     }
     // Ten passes run on; the steps they leave above the tolerance are counted.
-    let t = run(1e-4, 10).expect("ten passes run on");
+    let t = run(1e-5, 10).expect("ten passes run on");
     assert_eq!(t.max_plastic_passes, 10);
     assert!(t.plastic_unconverged > 0 && t.plastic_unconverged <= t.plastic_steps);
     assert!(t.plastic_worst_residual > 1e-5);
