@@ -69,11 +69,12 @@ fn run<D: Setup>(case: &Case, mode: StressMode, ratio: Real) -> Result<Timers, E
 }
 
 /// All cases at a yield stress of `ratio` E: `(unconverged steps, passes per yielding
-/// step)`; panics on any error (a diverging return among them), or when fewer than
+/// step, largest residual of an unconverged step)`; panics on any error (a diverging return among them), or when fewer than
 /// three quarters of the cases yield (the return would not be tested).
-fn run_all(ratio: Real) -> (u64, Real) {
+fn run_all(ratio: Real) -> (u64, Real, Real) {
     let mut rng = Rng::new(12345);
     let (mut unconverged, mut steps, mut passes, mut yielding) = (0, 0, 0, 0);
+    let mut worst: Real = 0.0;
     for c in 0..2 * CASES {
         let two_d = c % 2 == 0;
         let case = sample(&mut rng, two_d);
@@ -85,6 +86,7 @@ fn run_all(ratio: Real) -> (u64, Real) {
         .unwrap_or_else(|e| panic!("yield stress {ratio:e} E, {case:?}: {e}"));
         yielding += usize::from(t.plastic_steps > 0);
         unconverged += t.plastic_unconverged;
+        worst = worst.max(t.plastic_worst_residual);
         steps += t.plastic_steps;
         passes += t.plastic_passes;
     }
@@ -93,12 +95,12 @@ fn run_all(ratio: Real) -> (u64, Real) {
         "{yielding} of {} cases yield at {ratio:e} E",
         2 * CASES
     );
-    (unconverged, passes as Real / steps as Real)
+    (unconverged, passes as Real / steps as Real, worst)
 }
 
 #[test]
 fn the_plastic_return_converges_ten_times_beyond_yield() {
-    let (unconverged, passes) = run_all(1e-3);
+    let (unconverged, passes, _) = run_all(1e-3);
     report("return at 1e-3 E: passes per yielding step", passes);
     assert_eq!(unconverged, 0, "unconverged steps at 1e-3 E");
 }
@@ -106,7 +108,11 @@ fn the_plastic_return_converges_ten_times_beyond_yield() {
 /// `run_all` fails on the first error, which a diverging return is.
 #[test]
 fn the_plastic_return_does_not_diverge_a_hundred_times_beyond_yield() {
-    let (unconverged, passes) = run_all(1e-4);
+    let (unconverged, passes, worst) = run_all(1e-4);
     report("return at 1e-4 E: passes per yielding step", passes);
     report("return at 1e-4 E: unconverged steps", unconverged as Real);
+    report(
+        "return at 1e-4 E: largest residual of an unconverged step",
+        worst,
+    );
 }
