@@ -5,6 +5,7 @@
 //! JSON: `{"cases":[{"name","dimension","lattice","quantity","expected","measured",
 //! "rel_error","tolerance","passed","automata","wall_s","solver"}]}`.
 
+mod bending;
 mod brazilian;
 mod contact;
 mod critical_step;
@@ -142,6 +143,9 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for c in wave::cases(quick).iter().filter(|c| keep(&c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
+    for c in bending::cases(quick).iter().filter(|c| keep(&c.name)) {
+        crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
+    }
     Ok(())
 }
 
@@ -204,6 +208,12 @@ pub fn cases(
         out.extend(case.run()?);
     }
     for case in wave::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in bending::cases(quick) {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
