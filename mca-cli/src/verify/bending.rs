@@ -1,9 +1,10 @@
-//! Cantilever bending: a 3D beam clamped at one end and pushed sideways at the other,
-//! solved by the static solver, against Timoshenko's beam.
+//! Cantilever bending: a beam clamped at one end and pushed sideways at the other, solved
+//! by the static solver, against Timoshenko's beam: 3D SC, FCC and HCP, and 2D square and
+//! hexagonal in plane stress.
 //!
-//! The beam is `5 h` long with a square `h x h` section (`h` in lattice spacings, the
-//! nearest-neighbour distance: 8 layers of SC at `h = 8`, 11 of FCC, 9 by 10 of HCP), its
-//! axis along `x`. The root layer (`x-min`, one layer of centres) is held in every component
+//! The beam is `5 h` long with a square `h x h` section in 3D (`h` in lattice spacings,
+//! the nearest-neighbour distance: 8 layers of SC at `h = 8`, 11 of FCC, 9 by 10 of HCP)
+//! and `h` deep in 2D (of the scene's thickness), its axis along `x`. The root layer (`x-min`, one layer of centres) is held in every component
 //! and rotation; the tip layer (`x-max`) is moved by `u` along `y`, free along `x` and
 //! `z`, so the end section may turn (a tip held over two layers would also hold its slope
 //! and stiffen the beam). The tip reaction `F` over `u` is the stiffness, against
@@ -24,14 +25,17 @@
 //! cases. The many-body term is not the cause: at `nu = 0`, where it vanishes, FCC at
 //! `h = 8` is as soft (0.831 against 0.806 at 0.3). Measured stiffness over Timoshenko's at h = 4, 8, 12, 16: FCC 0.601,
 //! 0.806, 0.875, 0.905; HCP (h = 4, 8, 16) 0.690, 0.914, 0.960; SC (4, 8, 16) 0.989,
-//! 1.004, 1.009. So SC is checked against the beam (2 %) and FCC and HCP are reported.
+//! 1.004, 1.009. In 2D the same: square 0.995 and 1.000 at h = 8 and 16, hexagonal
+//! 0.813 and 0.919 (0.847 at `nu = 0`, 0.799 at 0.45, h = 8). So SC and square are
+//! checked against the beam (2 %); FCC, HCP and hexagonal are reported.
 
 use super::CaseResult;
-use crate::build::build;
+use crate::build::{build, SceneDim};
 use crate::runner::RunOptions;
+use crate::scene::Scene;
 use crate::static_run::{self, StaticSettings};
 use anyhow::{anyhow, Result};
-use mca_core::math::{Dim, Real, D3};
+use mca_core::math::{Real, D2, D3};
 
 const E: f64 = 70e9;
 const NU: f64 = 0.3;
@@ -43,31 +47,41 @@ const SLENDERNESS: usize = 5;
 /// Tip speed, m/s, and the run's duration, s: the tip moves `u = V T` (0.5 um).
 const V: f64 = 1e-3;
 const T: f64 = 5e-4;
-/// Tolerance on SC.
-const TOL_SC: f64 = 0.02;
+/// Tolerance on SC and square.
+const TOL: f64 = 0.02;
 
 /// One cantilever.
 #[derive(Clone, Debug)]
 pub struct Case {
-    /// Name, `bending-<lattice>-h<h>`.
+    /// Name, `bending-<lattice>[-ps]-h<h>`.
     pub name: String,
+    /// 2 (plane stress) or 3.
+    dim: u8,
     lattice: &'static str,
     /// Section side, lattice spacings.
     h: usize,
     tol: Option<f64>,
 }
 
-/// The cantilevers: SC, FCC and HCP at `h = 8`; the full suite adds 16.
+/// The cantilevers: every lattice at `h = 8`; the full suite adds 16.
 pub fn cases(quick: bool) -> Vec<Case> {
     let sizes: &[usize] = if quick { &[8] } else { &[8, 16] };
     let mut v = Vec::new();
     for &h in sizes {
-        for lattice in ["sc", "fcc", "hcp"] {
+        for (dim, lattice, checked) in [
+            (3, "sc", true),
+            (3, "fcc", false),
+            (3, "hcp", false),
+            (2, "square", true),
+            (2, "hex", false),
+        ] {
+            let mode = if dim == 2 { "-ps" } else { "" };
             v.push(Case {
-                name: format!("bending-{lattice}-h{h}"),
+                name: format!("bending-{lattice}{mode}-h{h}"),
+                dim,
                 lattice,
                 h,
-                tol: (lattice == "sc").then_some(TOL_SC),
+                tol: checked.then_some(TOL),
             });
         }
     }
@@ -92,15 +106,33 @@ impl Case {
     /// The scene text.
     pub fn scene(&self) -> String {
         let (l, h) = ((SLENDERNESS * self.h) as f64 * D, self.h as f64 * D);
+        let (dim, mode, hi, fixed, tip) = if self.dim == 2 {
+            (
+                2,
+                "mode = \"plane-stress\"\n",
+                format!("{l:e}, {h:e}"),
+                "0.0, 0.0".to_string(),
+                format!("\"free\", {V:e}"),
+            )
+        } else {
+            (
+                3,
+                "",
+                format!("{l:e}, {h:e}, {h:e}"),
+                "0.0, 0.0, 0.0".to_string(),
+                format!("\"free\", {V:e}, \"free\""),
+            )
+        };
+        let lo = vec!["0.0"; dim].join(", ");
         format!(
-            "[scene]\nname = \"{}\"\ndimension = 3\n\n\
+            "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
              [[material]]\nname = \"al\"\nyoung = {E:e}\npoisson = {NU}\ndensity = {RHO}\n\n\
              [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
-             [specimen]\nshape = {{ type = \"box\", lo = [0.0, 0.0, 0.0], hi = [{l:e}, {h:e}, {h:e}] }}\n\n\
+             [specimen]\nshape = {{ type = \"box\", lo = [{lo}], hi = [{hi}] }}\n\n\
              [[group]]\nname = \"root\"\nside = \"x-min\"\nlayers = 0.2\n\n\
              [[group]]\nname = \"tip\"\nside = \"x-max\"\nlayers = 0.2\n\n\
-             [[boundary]]\ngroup = \"root\"\nvelocity = [0.0, 0.0, 0.0]\nfix_rotation = true\n\n\
-             [[boundary]]\ngroup = \"tip\"\nvelocity = [\"free\", {V:e}, \"free\"]\n\n\
+             [[boundary]]\ngroup = \"root\"\nvelocity = [{fixed}]\nfix_rotation = true\n\n\
+             [[boundary]]\ngroup = \"tip\"\nvelocity = [{tip}]\n\n\
              [run]\nsolver = \"static\"\nduration = {T:e}\nload_steps = 1\n",
             self.name, self.lattice
         )
@@ -108,9 +140,17 @@ impl Case {
 
     /// Solves the beam and compares its stiffness with Timoshenko's.
     pub fn run(&self) -> Result<Vec<CaseResult>> {
-        let start = std::time::Instant::now();
         let scene = super::case_scene(&self.name, &self.scene())?;
-        let built = build::<D3>(&scene)?;
+        if self.dim == 2 {
+            self.measure::<D2>(&scene)
+        } else {
+            self.measure::<D3>(&scene)
+        }
+    }
+
+    fn measure<Dm: SceneDim>(&self, scene: &Scene) -> Result<Vec<CaseResult>> {
+        let start = std::time::Instant::now();
+        let built = build::<Dm>(scene)?;
         let opts = RunOptions {
             out: None,
             quiet: true,
@@ -138,21 +178,27 @@ impl Case {
                 .packing
                 .positions
                 .iter()
-                .map(|p| D3::component(p, k))
+                .map(|p| Dm::component(p, k))
                 .collect()
         };
         let (nx, dx) = layers(axis(0));
         let (ny, dy) = layers(axis(1));
-        let (nz, dz) = layers(axis(2));
+        let width = if self.dim == 2 {
+            built.packing.thickness
+        } else {
+            let (nz, dz) = layers(axis(2));
+            nz as f64 * dz
+        };
         let length = (nx - 1) as f64 * dx;
-        let (depth, width) = (ny as f64 * dy, nz as f64 * dz);
+        let depth = ny as f64 * dy;
         let (inertia, area) = (width * depth.powi(3) / 12.0, width * depth);
         let g = E / (2.0 * (1.0 + NU));
         let kappa = 10.0 * (1.0 + NU) / (12.0 + 11.0 * NU);
         let compliance = length.powi(3) / (3.0 * E * inertia) + length / (kappa * g * area);
+        let dimension = super::dimension_name((self.dim == 2).then_some("plane-stress"));
         let mut row = CaseResult::new(
             &self.name,
-            "3d",
+            &dimension,
             self.lattice,
             "bending_stiffness",
             1.0 / compliance,
