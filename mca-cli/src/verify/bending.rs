@@ -30,10 +30,8 @@
 //! checked against the beam (2 %); FCC, HCP and hexagonal are reported.
 
 use super::CaseResult;
-use crate::build::{build, SceneDim};
-use crate::runner::RunOptions;
+use crate::build::SceneDim;
 use crate::scene::Scene;
-use crate::static_run::{self, StaticSettings};
 use anyhow::{anyhow, Result};
 use mca_core::math::{Real, D2, D3};
 
@@ -150,15 +148,7 @@ impl Case {
 
     fn measure<Dm: SceneDim>(&self, scene: &Scene) -> Result<Vec<CaseResult>> {
         let start = std::time::Instant::now();
-        let built = build::<Dm>(scene)?;
-        let opts = RunOptions {
-            out: None,
-            quiet: true,
-            log_every: None,
-            ..Default::default()
-        };
-        let settings = StaticSettings::from_run(&scene.run)?;
-        let report = static_run::run(&built, &opts, &settings)?;
+        let (built, report) = super::elastic::run_case::<Dm>(scene)?;
         let last = |name: &str| -> Result<f64> {
             let k = report
                 .series

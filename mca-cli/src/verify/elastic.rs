@@ -625,7 +625,9 @@ impl<V: mca_core::math::VectorSpace> GetY for V {
     }
 }
 
-fn run_case<D: SceneDim>(scene: &Scene) -> Result<(Built<D>, RunReport)> {
+/// Builds `scene` and runs it quietly without output files: the static solver for
+/// `solver = "static"`, else the explicit elastic one.
+pub(super) fn run_case<D: SceneDim>(scene: &Scene) -> Result<(Built<D>, RunReport)> {
     let b = build::<D>(scene)?;
     let opts = RunOptions {
         out: None,

@@ -18,8 +18,6 @@ use mca_core::error::Error;
 use mca_core::material::StressMode;
 use mca_core::math::{Real, D2, D3};
 use mca_core::solver::Timers;
-use mca_core::switching::Never;
-use mca_models::{HardeningSlope, LinearHardening, VonMisesWilkins};
 
 /// Cases of each dimension.
 const CASES: usize = 8;
@@ -52,16 +50,10 @@ fn sample(rng: &mut Rng, two_d: bool) -> Case {
 /// Runs `case` `STEPS` steps with a yield stress of `ratio` E; the timers, or the error.
 fn run<D: Setup>(case: &Case, mode: StressMode, ratio: Real) -> Result<Timers, Error> {
     let sc = Scene::<D>::new(case, mode);
-    let m = sc.material;
-    let hardening =
-        LinearHardening::new(ratio * m.young, HardeningSlope::Tangent(0.1 * m.young), &m).unwrap();
     let mut cfg = sc.config();
     cfg.plastic.max_passes = 200;
     cfg.plastic.tol = 1e-8;
-    let response = VonMisesWilkins::single(m, hardening).unwrap();
-    let mut s = mca_core::solver::Solver::new(&sc.packing, response, Never, cfg).unwrap();
-    let mut rng = Rng::new(case.seed);
-    Motion::typical(&sc, 100).apply(&mut s, &mut rng);
+    let mut s = violent_plastic(&sc, case.seed, ratio, cfg);
     for _ in 0..STEPS {
         s.advance()?;
     }

@@ -17,7 +17,7 @@ use mca_core::response::ResponseFunction;
 use mca_core::solver::{Solver, SolverConfig};
 use mca_core::switching::{Never, SwitchingCriterion};
 use mca_lattice::{Fcc, Hcp, Hexagonal, Sc, Shape, SpecimenBuilder, Square};
-use mca_models::LinearElastic;
+use mca_models::{HardeningSlope, LinearElastic, LinearHardening, VonMisesWilkins};
 use nalgebra::{Vector2, Vector3};
 use proptest::prelude::*;
 pub use proptest::prop_assert;
@@ -510,4 +510,26 @@ pub fn report(what: &str, value: Real) {
     if std::env::var_os("MCA_INVARIANT_REPORT").is_some() {
         eprintln!("{what}: {value:e}");
     }
+}
+
+/// A von Mises solver on `scene` (linear hardening, tangent modulus `0.1 E`, yield stress
+/// `yield_ratio E`) in the random state of [`Motion::typical`] drawn from `seed`, whose
+/// stresses reach about `1e-2 E`: most automata yield, many far beyond.
+pub fn violent_plastic<D: Setup>(
+    scene: &Scene<D>,
+    seed: u64,
+    yield_ratio: Real,
+    config: SolverConfig,
+) -> Solver<D, VonMisesWilkins<LinearHardening>> {
+    let m = scene.material;
+    let hardening = LinearHardening::new(
+        yield_ratio * m.young,
+        HardeningSlope::Tangent(0.1 * m.young),
+        &m,
+    )
+    .unwrap();
+    let response = VonMisesWilkins::single(m, hardening).unwrap();
+    let mut s = Solver::new(&scene.packing, response, Never, config).unwrap();
+    Motion::typical(scene, 100).apply(&mut s, &mut Rng::new(seed));
+    s
 }

@@ -9,7 +9,7 @@ use mca_core::material::StressMode;
 use mca_core::math::{Real, VectorSpace, D2, D3};
 use mca_core::solver::critical_time_step;
 use mca_core::switching::Never;
-use mca_models::{HardeningSlope, LinearElastic, LinearHardening, VonMisesWilkins};
+use mca_models::LinearElastic;
 
 fn scene<D: Setup>(kind: usize, sides: Real, mode: StressMode) -> Scene<D> {
     let case = Case {
@@ -177,20 +177,10 @@ fn detects_a_diverging_plastic_return() {
     };
     let sc = Scene::<D2>::new(&case, StressMode::PlaneStrain);
     let run = |yield_ratio: Real, max_passes: u32| {
-        let m = sc.material;
-        let hardening = LinearHardening::new(
-            yield_ratio * m.young,
-            HardeningSlope::Tangent(0.1 * m.young),
-            &m,
-        )
-        .unwrap();
         let mut cfg = sc.config();
         cfg.check_every = 1;
         cfg.plastic.max_passes = max_passes;
-        let response = VonMisesWilkins::single(m, hardening).unwrap();
-        let mut s = mca_core::solver::Solver::new(&sc.packing, response, Never, cfg).unwrap();
-        let mut rng = Rng::new(case.seed);
-        Motion::typical(&sc, 100).apply(&mut s, &mut rng);
+        let mut s = violent_plastic(&sc, case.seed, yield_ratio, cfg);
         for _ in 0..STEPS {
             s.advance()?;
         }
