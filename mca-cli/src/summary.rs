@@ -94,9 +94,8 @@ pub fn print(out: &Path, info: &SceneInfo, report: &RunReport) {
              `plastic_tolerance` in {} of {} yielding steps (largest residual {:.3e}): those \
              stresses lie off the yield surface by up to that fraction; raise \
              `plastic_max_passes` or lower the time step (a residual that stays put over \
-             the passes comes from automata at free surfaces loaded far beyond yield in one \
-             step, whose side pivot alone puts their stress off the surface; there only a \
-             smaller time step helps)",
+             the passes comes from automata on free edges and corners loaded far beyond \
+             yield in one step; there only a smaller time step helps)",
             t.plastic_unconverged, t.plastic_steps, t.plastic_worst_residual
         );
     }

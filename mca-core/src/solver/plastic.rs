@@ -32,7 +32,9 @@
 //!    plain update `g_i`, the `M` for which the gathered
 //!    deviator `dev(p_3 F) + M dev(T_i - p_3 F)` has the returned magnitude
 //!    (`g = M_rr` for a complete neighbourhood; a quadratic in `M` at free surfaces,
-//!    where `dev F != 0`), mix it with the two previous passes (Anderson(2):
+//!    where `dev F != 0`; where that has no root in `(0, 1]`, because the pivot's own
+//!    part `p_3 dev F` already exceeds the returned magnitude, `g = M_rr` and the pivot
+//!    moves towards the one for which the map reaches it, `surface_pivot`), mix it with the two previous passes (Anderson(2):
 //!    `M + f - gamma_1 (dM_1 + df_1) - gamma_2 (dM_2 + df_2)`, `f = g - M`,
 //!    `df_1 = f - f'`, `df_2 = f' - f''` and `dM` alike over the last passes, with the
 //!    two coefficients shared by all yielding automata: the least-squares `gamma` of
@@ -92,7 +94,8 @@ const DIVERGED: Real = 1.0;
 /// relaxed (plane strain, `nu = -0.3`, trial stresses far beyond the yield stress): the
 /// residual fell to 0.055 at pass 10, then grew every few passes, past 1 at pass 33 and
 /// to 15 at pass 50, after which the run blew up. With the relaxation that step
-/// converges; returns still diverge at trial stresses about a thousand times yield.
+/// converges, and with the surface pivot (`surface_pivot`) so does a step at a thousand
+/// times yield; returns still diverge at about ten thousand times.
 const DIVERGED_GROWTH: Real = 10.0;
 
 /// The last two corrector passes of an automaton, for the Anderson mixing of its
@@ -312,23 +315,51 @@ fn predicted_factor(m0: Real, ratio: Option<Real>) -> Real {
 }
 
 /// The factor `M` in `(0, 1]` for which `|a + M b| = t` (`a`, `b` deviators, `t` the
-/// returned deviator magnitude, Pa); `m_rr` when the equation has no root there (or `b`
-/// vanishes), which is also its root for `a = 0`.
+/// returned deviator magnitude, Pa); `None` when the equation has no root there (or `b`
+/// vanishes).
 #[inline]
-fn surface_factor(a: &Sym3, b: &Sym3, t: Real, m_rr: Real) -> Real {
+fn surface_root(a: &Sym3, b: &Sym3, t: Real) -> Option<Real> {
     let (aa, ab, bb) = (a.ddot(a), a.ddot(b), b.ddot(b));
     if bb.is_nan() || bb <= 0.0 {
-        return m_rr;
+        return None;
     }
     let disc = ab * ab - bb * (aa - t * t);
     if disc.is_nan() || disc < 0.0 {
-        return m_rr;
+        return None;
     }
     let m = (disc.sqrt() - ab) / bb;
-    if m > 0.0 && m <= 1.0 {
-        m
+    (m > 0.0 && m <= 1.0).then_some(m)
+}
+
+/// The side pivot, Pa, for which the trial `t` (Pa) mapped with its own return factor
+/// `m` (`p F + m (t - p F)`, `f` the face frame) has the returned deviator `m |dev t|`:
+/// of the two roots, 0 and `-2 m (dev F : dev t) / ((1 - m) |dev F|^2)`, the one nearer
+/// `p3` (the trial's mean).
+///
+/// For an automaton at a free surface (`dev F != 0`) whose trial mean is many times the
+/// yield stress, the pivot's own part `p3 dev F` of the gathered deviator can exceed the
+/// returned magnitude, and then no factor reaches the yield surface: the return stalled
+/// there with residuals up to 0.85 (16 violent random states at `sigma_y = 1e-4 E`). A
+/// face set with free faces cannot carry such a mean stress on the yield surface (as a
+/// plane-stress point cannot), so the pivot is lowered to the nearest one that can: the
+/// automaton then loses part of its mean stress in the return, the price of a step that
+/// loads a free surface that far beyond yield. With it the largest residual of those
+/// states fell to 0.068 and their unconverged steps from 21 to 14. It acts only where
+/// the quadratic has no root, so returns near the yield surface are unchanged (every
+/// number of `mca verify` is).
+#[inline]
+fn surface_pivot(f: &Sym3, t: &Sym3, m: Real, p3: Real) -> Real {
+    let (u, v) = (f.deviator(), t.deviator());
+    let uu = u.ddot(&u);
+    let p = if uu > 0.0 && m < 1.0 {
+        -2.0 * m * u.ddot(&v) / ((1.0 - m) * uu)
     } else {
-        m_rr
+        0.0
+    };
+    if p.is_finite() && (p - p3).abs() < p3.abs() {
+        p
+    } else {
+        0.0
     }
 }
 
@@ -431,7 +462,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             ),
             hint: "a step that loads automata far beyond yield, which the iteration of \
                    formulation 6.3 does not always survive (seen at trial stresses about a \
-                   thousand times the yield stress): a smaller \
+                   ten thousand times the yield stress): a smaller \
                    `[run] time_step` or `safety`, or `plastic_max_passes` of 10-20, which \
                    stops the passes before they grow (the stresses then lie off the yield \
                    surface by the residual reached)"
@@ -610,13 +641,19 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         0.0
                     };
                     worst = worst.max(r);
-                    let p3n = t3.mean();
+                    let mut p3n = t3.mean();
                     let g = if m_rr >= 1.0 {
                         1.0
                     } else {
                         let fa = (frame * p3n).to_sym3().deviator();
                         let fb = t3.deviator() - fa;
-                        surface_factor(&fa, &fb, target, m_rr)
+                        match surface_root(&fa, &fb, target) {
+                            Some(m) => m,
+                            None => {
+                                p3n = surface_pivot(&frame.to_sym3(), &t3, m_rr, p3n);
+                                m_rr
+                            }
+                        }
                     };
                     let h = &history[a];
                     let [f_prev, f2] = h.f;

@@ -7,9 +7,9 @@
 //!   step's return converges.
 //! * At `1e-4 E` (up to about a hundred times yield) no return diverges. Before the side
 //!   pivot was relaxed (`relaxed_pivot` in the solver) most of these cases diverged in
-//!   their first step. Steps may stop unconverged here: at free surfaces the side pivot
-//!   alone can put an automaton's gathered deviator, `p_3 dev F`, beyond the yield
-//!   surface, which no factor `M` undoes.
+//!   their first step. Steps may stop unconverged here, at automata on edges and
+//!   corners (residuals up to 0.068; up to 0.85 before the side pivot was lowered where
+//!   its own part `p_3 dev F` exceeded the yield surface, `surface_pivot`).
 //!
 //! The cases are a fixed sample, so the test does not depend on the run.
 

@@ -153,13 +153,14 @@ fn detects_non_finite_values() {
 }
 
 /// Plane strain on a square lattice, `nu = -0.24`, von Mises with a yield stress of
-/// `1e-5 E`: the random state of [`Motion::typical`] (stresses up to about `1e-2 E`)
-/// loads automata up to a thousand times beyond yield, and within a few steps the
+/// `1e-6 E`: the random state of [`Motion::typical`] (stresses up to about `1e-2 E`)
+/// loads automata up to ten thousand times beyond yield, and within a few steps the
 /// iteration of the consistent return (formulation 6.3) diverges (its residual grows
 /// past 1 after falling). Without the guard such runs blew up (kinetic energy 1e60 J and
 /// more). With `plastic_max_passes` 10 the same state runs on (its unconverged steps
-/// counted), and with a yield stress of `1e-3 E` the return converges. (The case of
-/// this test before the relaxed side pivot, `nu = -0.3` at `1e-4 E`, now converges.)
+/// counted), and with a yield stress of `1e-3 E` the return converges. (The cases of
+/// this test before the relaxed and the surface pivots, `nu = -0.3` at `1e-4 E` and
+/// this one at `1e-5 E`, now converge or stop unconverged.)
 #[test]
 fn detects_a_diverging_plastic_return() {
     const STEPS: u64 = 10;
@@ -186,7 +187,7 @@ fn detects_a_diverging_plastic_return() {
         }
         Ok::<_, Error>(s.timers)
     };
-    match run(1e-5, 200) {
+    match run(1e-6, 200) {
         Err(Error::Unstable { step, why, .. }) => {
             assert!(step <= STEPS);
             assert!(why.contains("plastic return diverged"), "{why}");
@@ -194,7 +195,7 @@ fn detects_a_diverging_plastic_return() {
         other => panic!("expected a diverging plastic return, got {other:?}"),
     }
     // Ten passes run on; the steps they leave above the tolerance are counted.
-    let t = run(1e-5, 10).expect("ten passes run on");
+    let t = run(1e-6, 10).expect("ten passes run on");
     assert_eq!(t.max_plastic_passes, 10);
     assert!(t.plastic_unconverged > 0 && t.plastic_unconverged <= t.plastic_steps);
     assert!(t.plastic_worst_residual > 1e-5);
