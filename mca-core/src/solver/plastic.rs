@@ -770,8 +770,35 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
 #[cfg(test)]
 mod tests {
-    use super::{predicted_factor, AndersonHistory};
-    use crate::math::Real;
+    use super::{predicted_factor, surface_pivot, surface_root, AndersonHistory};
+    use crate::math::{Real, Sym3};
+
+    /// A free-surface automaton (the frame of a face set missing its faces along `z`)
+    /// under a trial whose mean is many times its deviator: the pivot's own part leaves
+    /// no factor, and the surface pivot gives a map that lands on the returned magnitude.
+    #[test]
+    fn surface_pivot_reaches_the_returned_deviator_where_no_factor_does() {
+        let f = Sym3::new(1.0, 1.0, 0.5, 0.0, 0.0, 0.0);
+        let t = Sym3::new(-9.0, -10.0, -4.0, 0.5, 0.2, 0.0);
+        let dev = |s: &Sym3| s.deviator().ddot(&s.deviator()).sqrt();
+        let m = 0.4;
+        let target = m * dev(&t);
+        let p3 = t.mean();
+        let a = (f * p3).deviator();
+        assert_eq!(surface_root(&a, &(t.deviator() - a), target), None);
+        let p = surface_pivot(&f, &t, m, p3);
+        assert!(
+            (p - p3).abs() <= p3.abs(),
+            "pivot {p} against the trial mean {p3}"
+        );
+        let mapped = f * p + (t - f * p) * m;
+        assert!((dev(&mapped) - target).abs() < 1e-12 * target);
+        // The other root, taken when it is the nearer one.
+        let q = surface_pivot(&f, &t, m, 14.0);
+        assert!((q - 14.666_666_666_666_666).abs() < 1e-9, "{q}");
+        let mapped = f * q + (t - f * q) * m;
+        assert!((dev(&mapped) - target).abs() < 1e-12 * target);
+    }
 
     #[test]
     fn predicted_factor_stays_below_one_for_a_yielding_automaton() {
