@@ -870,20 +870,25 @@ fn centroid<D: Dim>(p: &Packing<D>, members: &[u32]) -> D::Vector {
     c * (1.0 / members.len() as Real)
 }
 
-/// Cross-section of a prismatic specimen normal to `axis`: its volume over its height,
-/// the height being the number of distinct layers along the axis times the layer
-/// spacing (exact for lattices whose layers are equally spaced along the axis).
+/// Cross-section of a prismatic specimen normal to `axis`: its volume over its
+/// [`layer_height`] along the axis, m^2 (m in 2D, times the thickness).
 pub fn cross_section<D: Dim>(p: &Packing<D>, axis: usize) -> Real {
+    let volume: Real = p.volumes.iter().sum();
+    volume / layer_height(p, axis)
+}
+
+/// Height of a specimen along `axis`, m: the number of distinct layers of centres along
+/// the axis times their mean spacing (exact for lattices whose layers are equally spaced
+/// along the axis); the spacing for a single layer.
+pub fn layer_height<D: Dim>(p: &Packing<D>, axis: usize) -> Real {
     let mut levels: Vec<Real> = p.positions.iter().map(|x| x.get(axis)).collect();
     levels.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let tol = 1e-6 * p.spacing;
     levels.dedup_by(|a, b| (*a - *b).abs() <= tol);
-    let volume: Real = p.volumes.iter().sum();
-    let height = if levels.len() > 1 {
+    if levels.len() > 1 {
         let span = levels[levels.len() - 1] - levels[0];
         span * levels.len() as Real / (levels.len() - 1) as Real
     } else {
         p.spacing
-    };
-    volume / height
+    }
 }

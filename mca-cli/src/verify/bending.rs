@@ -4,14 +4,15 @@
 //!
 //! The beam is `5 h` long with a square `h x h` section in 3D (`h` in lattice spacings,
 //! the nearest-neighbour distance: 8 layers of SC at `h = 8`, 11 of FCC, 9 by 10 of HCP)
-//! and `h` deep in 2D (of the scene's thickness), its axis along `x`. The root layer (`x-min`, one layer of centres) is held in every component
-//! and rotation; the tip layer (`x-max`) is moved by `u` along `y`, free along `x` and
-//! `z`, so the end section may turn (a tip held over two layers would also hold its slope
+//! and `h` deep in 2D (of the scene's thickness), its axis along `x`. The root layer
+//! (`x-min`, one layer of centres) is held in every component and rotation; the tip
+//! layer (`x-max`) is moved by `u` along `y`, free along `x` and `z`, so the end section
+//! may turn (a tip held over two layers would also hold its slope
 //! and stiffen the beam). The tip reaction `F` over `u` is the stiffness, against
 //! `k = 1 / (L^3 / (3 E I) + L / (kappa G A))` with `L` the distance between the root
 //! and tip centres, `I = b h^3 / 12` and `A = b h` of the section whose extents are the
-//! number of layers of centres times their spacing (the convention of the `stress`
-//! measure's default area, exact for prismatic specimens), and Cowper's
+//! number of layers of centres times their spacing (`build::layer_height`, the
+//! convention of the `stress` measure's default area), and Cowper's
 //! `kappa = 10 (1 + nu) / (12 + 11 nu)`.
 //!
 //! Unlike the tension cases, whose constants come from an interior gauge section, this
@@ -23,14 +24,14 @@
 //! layer in its plane, so the beam is soft by about `1.5 / h` (FCC) and `0.65 / h`
 //! (HCP): first order in the automaton size, as the specimen-level E of the tension
 //! cases. The many-body term is not the cause: at `nu = 0`, where it vanishes, FCC at
-//! `h = 8` is as soft (0.831 against 0.806 at 0.3). Measured stiffness over Timoshenko's at h = 4, 8, 12, 16: FCC 0.601,
-//! 0.806, 0.875, 0.905; HCP (h = 4, 8, 16) 0.690, 0.914, 0.960; SC (4, 8, 16) 0.989,
+//! `h = 8` is as soft (0.831 against 0.806 at 0.3). Measured stiffness over Timoshenko's
+//! at h = 4, 8, 12, 16: FCC 0.601, 0.806, 0.875, 0.905; HCP (h = 4, 8, 16) 0.690, 0.914, 0.960; SC (4, 8, 16) 0.989,
 //! 1.004, 1.009. In 2D the same: square 0.995 and 1.000 at h = 8 and 16, hexagonal
 //! 0.813 and 0.919 (0.847 at `nu = 0`, 0.799 at 0.45, h = 8). So SC and square are
 //! checked against the beam (2 %); FCC, HCP and hexagonal are reported.
 
 use super::CaseResult;
-use crate::build::SceneDim;
+use crate::build::{layer_height, SceneDim};
 use crate::scene::Scene;
 use anyhow::{anyhow, Result};
 use mca_core::math::{Real, D2, D3};
@@ -84,20 +85,6 @@ pub fn cases(quick: bool) -> Vec<Case> {
         }
     }
     v
-}
-
-/// Number of distinct values of `x` (to a thousandth of a spacing) and the mean gap
-/// between them: the layers of centres along one axis.
-fn layers(mut x: Vec<Real>) -> (usize, Real) {
-    x.sort_by(Real::total_cmp);
-    let mut n = 1;
-    for w in x.windows(2) {
-        if w[1] - w[0] > 1e-3 * D {
-            n += 1;
-        }
-    }
-    let span = x.last().copied().unwrap_or(0.0) - x.first().copied().unwrap_or(0.0);
-    (n, if n > 1 { span / (n - 1) as Real } else { 0.0 })
 }
 
 impl Case {
@@ -163,24 +150,16 @@ impl Case {
         };
         let (force, time) = (last("reaction_tip_y")?, last("time")?);
         let u = V * time;
-        let axis = |k: usize| -> Vec<Real> {
-            built
-                .packing
-                .positions
-                .iter()
-                .map(|p| Dm::component(p, k))
-                .collect()
-        };
-        let (nx, dx) = layers(axis(0));
-        let (ny, dy) = layers(axis(1));
+        let p = &built.packing;
+        let x = p.positions.iter().map(|x| Dm::component(x, 0));
+        let length =
+            x.clone().fold(Real::NEG_INFINITY, Real::max) - x.fold(Real::INFINITY, Real::min);
+        let depth = layer_height(p, 1);
         let width = if self.dim == 2 {
-            built.packing.thickness
+            p.thickness
         } else {
-            let (nz, dz) = layers(axis(2));
-            nz as f64 * dz
+            layer_height(p, 2)
         };
-        let length = (nx - 1) as f64 * dx;
-        let depth = ny as f64 * dy;
         let (inertia, area) = (width * depth.powi(3) / 12.0, width * depth);
         let g = E / (2.0 * (1.0 + NU));
         let kappa = 10.0 * (1.0 + NU) / (12.0 + 11.0 * NU);

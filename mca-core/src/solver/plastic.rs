@@ -34,7 +34,8 @@
 //!    (`g = M_rr` for a complete neighbourhood; a quadratic in `M` at free surfaces,
 //!    where `dev F != 0`; where that has no root in `(0, 1]`, because the pivot's own
 //!    part `p_3 dev F` already exceeds the returned magnitude, `g = M_rr` and the pivot
-//!    moves towards the one for which the map reaches it, `surface_pivot`), mix it with the two previous passes (Anderson(2):
+//!    moves towards the one for which the map reaches it, `surface_pivot`), mix it
+//!    with the two previous passes (Anderson(2):
 //!    `M + f - gamma_1 (dM_1 + df_1) - gamma_2 (dM_2 + df_2)`, `f = g - M`,
 //!    `df_1 = f - f'`, `df_2 = f' - f''` and `dM` alike over the last passes, with the
 //!    two coefficients shared by all yielding automata: the least-squares `gamma` of
@@ -461,7 +462,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 best.0, best.1, rf[automaton]
             ),
             hint: "a step that loads automata far beyond yield, which the iteration of \
-                   formulation 6.3 does not always survive (seen at trial stresses about a \
+                   formulation 6.3 does not always survive (seen at trial stresses about \
                    ten thousand times the yield stress): a smaller \
                    `[run] time_step` or `safety`, or `plastic_max_passes` of 10-20, which \
                    stops the passes before they grow (the stresses then lie off the yield \
@@ -770,7 +771,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
 
 #[cfg(test)]
 mod tests {
-    use super::{predicted_factor, surface_pivot, surface_root, AndersonHistory};
+    use super::{dev_norm, predicted_factor, surface_pivot, surface_root, AndersonHistory};
     use crate::math::{Real, Sym3};
 
     /// A free-surface automaton (the frame of a face set missing its faces along `z`)
@@ -780,9 +781,8 @@ mod tests {
     fn surface_pivot_reaches_the_returned_deviator_where_no_factor_does() {
         let f = Sym3::new(1.0, 1.0, 0.5, 0.0, 0.0, 0.0);
         let t = Sym3::new(-9.0, -10.0, -4.0, 0.5, 0.2, 0.0);
-        let dev = |s: &Sym3| s.deviator().ddot(&s.deviator()).sqrt();
         let m = 0.4;
-        let target = m * dev(&t);
+        let target = m * dev_norm(&t);
         let p3 = t.mean();
         let a = (f * p3).deviator();
         assert_eq!(surface_root(&a, &(t.deviator() - a), target), None);
@@ -792,12 +792,12 @@ mod tests {
             "pivot {p} against the trial mean {p3}"
         );
         let mapped = f * p + (t - f * p) * m;
-        assert!((dev(&mapped) - target).abs() < 1e-12 * target);
+        assert!((dev_norm(&mapped) - target).abs() < 1e-12 * target);
         // The other root, taken when it is the nearer one.
         let q = surface_pivot(&f, &t, m, 14.0);
         assert!((q - 14.666_666_666_666_666).abs() < 1e-9, "{q}");
         let mapped = f * q + (t - f * q) * m;
-        assert!((dev(&mapped) - target).abs() < 1e-12 * target);
+        assert!((dev_norm(&mapped) - target).abs() < 1e-12 * target);
     }
 
     #[test]

@@ -27,7 +27,7 @@ use mca_core::packing::Packing;
 use mca_core::response::ResponseFunction;
 use mca_core::solver::{MeanStressScheme, Solver, SolverConfig};
 use mca_core::switching::Never;
-use mca_models::{HardeningSlope, LinearElastic, LinearHardening, VonMisesWilkins};
+use mca_models::LinearElastic;
 use proptest::prop_assume;
 
 /// Steps per case.
@@ -213,12 +213,8 @@ fn check_plastic_rotation<D: Setup>(case: &Case, mode: StressMode) -> TestResult
     let mut cfg = converged(&scene);
     cfg.plastic.tol = 1e-12;
     cfg.plastic.max_passes = 500;
-    let m = scene.material;
     // Stresses of the typical motion reach about 1e-2 E.
-    let sigma_y = 1e-3 * m.young;
-    let hardening =
-        LinearHardening::new(sigma_y, HardeningSlope::Tangent(0.1 * m.young), &m).unwrap();
-    let response = VonMisesWilkins::single(m, hardening).unwrap();
+    let response = von_mises(scene.material, 1e-3);
     let (a, e) = rotated_runs(case, &scene, response, cfg)?;
     let yielded = a.automata.state[..a.automata.owned]
         .iter()

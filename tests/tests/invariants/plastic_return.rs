@@ -61,8 +61,9 @@ fn run<D: Setup>(case: &Case, mode: StressMode, ratio: Real) -> Result<Timers, E
 }
 
 /// All cases at a yield stress of `ratio` E: `(unconverged steps, passes per yielding
-/// step, largest residual of an unconverged step)`; panics on any error (a diverging return among them), or when fewer than
-/// three quarters of the cases yield (the return would not be tested).
+/// step, largest residual of an unconverged step)`; panics on any error (a diverging
+/// return among them), or when fewer than three quarters of the cases yield (the return
+/// would not be tested).
 fn run_all(ratio: Real) -> (u64, Real, Real) {
     let mut rng = Rng::new(12345);
     let (mut unconverged, mut steps, mut passes, mut yielding) = (0, 0, 0, 0);

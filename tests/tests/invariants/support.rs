@@ -512,23 +512,28 @@ pub fn report(what: &str, value: Real) {
     }
 }
 
-/// A von Mises solver on `scene` (linear hardening, tangent modulus `0.1 E`, yield stress
-/// `yield_ratio E`) in the random state of [`Motion::typical`] drawn from `seed`, whose
-/// stresses reach about `1e-2 E`: most automata yield, many far beyond.
-pub fn violent_plastic<D: Setup>(
-    scene: &Scene<D>,
-    seed: u64,
-    yield_ratio: Real,
-    config: SolverConfig,
-) -> Solver<D, VonMisesWilkins<LinearHardening>> {
-    let m = scene.material;
+/// Von Mises plasticity of `m` with linear hardening: yield stress `yield_ratio E`,
+/// tangent modulus `0.1 E`.
+pub fn von_mises(m: IsotropicElastic, yield_ratio: Real) -> VonMisesWilkins<LinearHardening> {
     let hardening = LinearHardening::new(
         yield_ratio * m.young,
         HardeningSlope::Tangent(0.1 * m.young),
         &m,
     )
     .unwrap();
-    let response = VonMisesWilkins::single(m, hardening).unwrap();
+    VonMisesWilkins::single(m, hardening).unwrap()
+}
+
+/// A [`von_mises`] solver on `scene` in the random state of [`Motion::typical`] drawn
+/// from `seed`, whose stresses reach about `1e-2 E`: most automata yield, many far
+/// beyond.
+pub fn violent_plastic<D: Setup>(
+    scene: &Scene<D>,
+    seed: u64,
+    yield_ratio: Real,
+    config: SolverConfig,
+) -> Solver<D, VonMisesWilkins<LinearHardening>> {
+    let response = von_mises(scene.material, yield_ratio);
     let mut s = Solver::new(&scene.packing, response, Never, config).unwrap();
     Motion::typical(scene, 100).apply(&mut s, &mut Rng::new(seed));
     s
