@@ -12,7 +12,9 @@ use mca_core::packing::Packing;
 use mca_core::solver::{
     ForceBc, Friction, MeanStressScheme, Profile, RigidBody, RigidShape, SolverConfig, VelocityBc,
 };
-use mca_lattice::{Fcc, Hcp, Hexagonal, Sc, Shape, SpecimenBuilder, Square};
+use mca_lattice::{
+    correct_surface, Fcc, Hcp, Hexagonal, Sc, Shape, SpecimenBuilder, Square, SurfaceReport,
+};
 use mca_models::plastic::{
     AnyHardening, HardeningSlope, LinearHardening, PerfectlyPlastic, PowerLaw, Tabulated,
 };
@@ -121,6 +123,8 @@ pub enum Measure {
 pub struct Built<D: Dim> {
     /// The packing.
     pub packing: Packing<D>,
+    /// What the surface correction did (`[specimen] surface_correction`), if it ran.
+    pub surface: Option<SurfaceReport>,
     /// Materials in table order.
     pub materials: Vec<IsotropicElastic>,
     /// Hardening of each material; `None` for elastic ones. When any material is
@@ -502,11 +506,15 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         ));
     }
     check_size::<D>(&spec, lattice.as_ref(), scene.lattice.thickness())?;
-    let packing = SpecimenBuilder::new(lattice.as_ref(), spec)
+    let mut packing = SpecimenBuilder::new(lattice.as_ref(), spec)
         .orientation(orientation)
         .regions(regions)
         .build()
         .context("in [specimen]: generating the lattice sites")?;
+    let surface = scene
+        .specimen
+        .surface_correction
+        .then(|| correct_surface(&mut packing));
     let (lo, hi) = mca_core::math::bounds::<D>(&packing.positions).expect("non-empty packing");
     let d = packing.spacing;
     let mut groups = Vec::new();
@@ -802,6 +810,7 @@ pub fn build<D: SceneDim>(scene: &Scene) -> Result<Built<D>> {
         });
     }
     Ok(Built {
+        surface,
         packing,
         materials,
         hardening,

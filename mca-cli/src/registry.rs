@@ -12,6 +12,7 @@ use mca_core::math::{Dim, D2, D3};
 use mca_core::response::ResponseFunction;
 use mca_core::solver::Solver;
 use mca_core::switching::{Never, SwitchingCriterion};
+use mca_lattice::SurfaceReport;
 use mca_models::fracture::{
     Bonding, Breakable, DruckerPrager, MaxNormalStress, MohrCoulomb, Plane, Unbreakable,
 };
@@ -49,6 +50,9 @@ pub struct SceneInfo {
     /// Run time of the static solver (`mca check` of a `solver = "static"` scene).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub static_estimate: Option<static_run::StaticEstimate>,
+    /// What the surface correction did, when the scene asks for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub surface_correction: Option<SurfaceReport>,
 }
 
 fn info<D: Dim>(b: &Built<D>, model: &str) -> SceneInfo {
@@ -70,6 +74,7 @@ fn info<D: Dim>(b: &Built<D>, model: &str) -> SceneInfo {
         solver: SolverKind::Explicit.name().into(),
         estimate: None,
         static_estimate: None,
+        surface_correction: b.surface.clone(),
     }
 }
 

@@ -290,6 +290,10 @@ pub enum ShapeConfig {
 pub struct SpecimenConfig {
     /// The specimen's shape.
     pub shape: ShapeConfig,
+    /// Scale the faces of the pairs between surface automata so that free faces carry
+    /// their share of in-plane stress (`docs/surface-correction.md`; default false).
+    #[serde(default)]
+    pub surface_correction: bool,
 }
 
 /// `[[region]]`.

@@ -130,6 +130,20 @@ pub fn print_check(scene: &Path, info: &SceneInfo) {
     for (g, n) in &info.groups {
         println!("  {:<22} {n} automata", format!("group {g}"));
     }
+    if let Some(s) = &info.surface_correction {
+        println!(
+            "  {:<22} {} of {} surface automata held to their tangential frame, {} pair \
+             faces scaled by {:.3}-{:.3}; largest frame residual {:.3} -> {:.3}",
+            "surface correction",
+            s.conditioned_automata,
+            s.surface_automata,
+            s.surface_pairs,
+            s.lambda_min,
+            s.lambda_max,
+            s.residual_before,
+            s.residual_after
+        );
+    }
     if let Some(e) = &info.estimate {
         println!("  {:<22} {}", "memory", estimate::bytes(e.memory_bytes));
         println!(

@@ -23,6 +23,7 @@ mod sc;
 mod shape;
 mod sites;
 mod square;
+mod surface;
 #[cfg(test)]
 mod test_support;
 
@@ -35,6 +36,7 @@ pub use kind::LatticeKind;
 pub use sc::Sc;
 pub use shape::Shape;
 pub use square::Square;
+pub use surface::{correct_surface, SurfaceReport};
 
 use mca_core::math::Real;
 

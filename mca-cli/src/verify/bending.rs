@@ -60,6 +60,8 @@ pub struct Case {
     /// Section side, lattice spacings.
     h: usize,
     tol: Option<f64>,
+    /// `[specimen] surface_correction`.
+    surface: bool,
 }
 
 /// The cantilevers: every lattice at `h = 8`; the full suite adds 16.
@@ -81,6 +83,20 @@ pub fn cases(quick: bool) -> Vec<Case> {
                 lattice,
                 h,
                 tol: checked.then_some(TOL),
+                surface: false,
+            });
+            // With the surface correction (`docs/surface-correction.md`); it leaves
+            // SC and square faces as they are.
+            if checked {
+                continue;
+            }
+            v.push(Case {
+                name: format!("bending-{lattice}{mode}-h{h}-surface"),
+                dim,
+                lattice,
+                h,
+                tol: None,
+                surface: true,
             });
         }
     }
@@ -113,13 +129,14 @@ impl Case {
             "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
              [[material]]\nname = \"al\"\nyoung = {E:e}\npoisson = {NU}\ndensity = {RHO}\n\n\
              [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
-             [specimen]\nshape = {{ type = \"box\", lo = [{lo}], hi = [{hi}] }}\n\n\
+             [specimen]\nshape = {{ type = \"box\", lo = [{lo}], hi = [{hi}] }}\n\
+             surface_correction = {}\n\n\
              [[group]]\nname = \"root\"\nside = \"x-min\"\nlayers = 0.2\n\n\
              [[group]]\nname = \"tip\"\nside = \"x-max\"\nlayers = 0.2\n\n\
              [[boundary]]\ngroup = \"root\"\nvelocity = [{fixed}]\nfix_rotation = true\n\n\
              [[boundary]]\ngroup = \"tip\"\nvelocity = [{tip}]\n\n\
              [run]\nsolver = \"static\"\nduration = {T:e}\nload_steps = 1\n",
-            self.name, self.lattice
+            self.name, self.lattice, self.surface
         )
     }
 

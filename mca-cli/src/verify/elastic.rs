@@ -58,6 +58,8 @@ pub struct Case {
     pub tol: [Option<f64>; 2],
     /// Poisson's ratio of the material (the aluminium's 0.3 but in the Poisson sweep).
     pub nu: f64,
+    /// `[specimen] surface_correction`.
+    pub surface: bool,
 }
 
 /// The elastic cases.
@@ -83,6 +85,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: s3,
             tol,
             nu: NU,
+            surface: false,
         });
     }
     // Convergence with resolution: the same tension at 8 and 12 automata across (16 is
@@ -101,6 +104,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         size: s3,
         tol: [e_tol, nu_tol],
         nu: NU,
+        surface: false,
     });
     for (mode, short) in [("plane-strain", "pe"), ("plane-stress", "ps")] {
         v.push(Case {
@@ -112,6 +116,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: s2,
             tol: [e_tol, nu_tol],
             nu: NU,
+            surface: false,
         });
         v.push(Case {
             name: format!("compression-hex-{short}"),
@@ -122,6 +127,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: s2,
             tol: [e_tol, nu_tol],
             nu: NU,
+            surface: false,
         });
         v.push(Case {
             name: format!("tension-square-{short}"),
@@ -132,6 +138,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: s2,
             tol: [None, None],
             nu: NU,
+            surface: false,
         });
         v.push(Case {
             name: format!("shear-hex-{short}"),
@@ -142,6 +149,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: c2,
             tol: [Some(0.02), None],
             nu: NU,
+            surface: false,
         });
         v.push(Case {
             name: format!("hydrostatic-hex-{short}"),
@@ -152,6 +160,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: c2,
             tol: [Some(0.01), None],
             nu: NU,
+            surface: false,
         });
     }
     v.push(Case {
@@ -163,6 +172,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         size: c3,
         tol: [Some(0.02), None],
         nu: NU,
+        surface: false,
     });
     v.push(Case {
         name: "hydrostatic-fcc".into(),
@@ -173,6 +183,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         size: c3,
         tol: [Some(0.01), None],
         nu: NU,
+        surface: false,
     });
     v.extend(poisson_sweep(quick, [s3, s2, c3, c2], [e_tol, nu_tol]));
     v.push(Case {
@@ -186,7 +197,22 @@ pub fn cases(quick: bool) -> Vec<Case> {
         size: if quick { [6, 48, 6] } else { [8, 96, 8] },
         tol: [Some(0.01), None],
         nu: NU,
+        surface: false,
     });
+    // The tensions with the surface correction (`docs/surface-correction.md`), reported
+    // only; the quick suite leaves out SC and square, whose faces it leaves as they are.
+    let corrected: Vec<Case> = v
+        .iter()
+        .filter(|c| c.name.starts_with("tension-") && c.nu == NU)
+        .filter(|c| !quick || !matches!(c.lattice, "sc" | "square"))
+        .map(|c| Case {
+            name: format!("{}-surface", c.name),
+            tol: [None, None],
+            surface: true,
+            ..c.clone()
+        })
+        .collect();
+    v.extend(corrected);
     v
 }
 
@@ -234,6 +260,7 @@ fn poisson_sweep(
                 size: size[3 - dim as usize],
                 tol,
                 nu,
+                surface: false,
             });
         };
         let (tension, shear, hydrostatic) =
@@ -286,6 +313,7 @@ impl Case {
             size: [w, 2 * w, w],
             tol: [None, None],
             nu: NU,
+            surface: false,
         }
     }
 
@@ -317,11 +345,13 @@ impl Case {
              [[material]]\nname = \"al\"\nyoung = {E:e}\npoisson = {nu}\ndensity = {RHO}\n\n\
              [[material]]\nname = \"soft\"\nyoung = {:e}\npoisson = {nu}\ndensity = {RHO}\n\n\
              [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
-             [specimen]\nshape = {{ type = \"box\", lo = [{zeros}], hi = [{}] }}\n\n",
+             [specimen]\nshape = {{ type = \"box\", lo = [{zeros}], hi = [{}] }}\n\
+             surface_correction = {}\n\n",
             self.name,
             E / 2.0,
             self.lattice,
             vec_s(&ext),
+            self.surface,
             nu = self.nu,
         );
         if self.load == Load::Bimaterial {

@@ -35,6 +35,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             c.load == Load::Uniaxial(1.0)
                 && (c.lattice == "fcc" || c.lattice == "hex")
                 && c.nu == super::elastic::NU
+                && !c.surface
         })
         .flat_map(|c| {
             ["direct", "iterative"].map(|linear_solver| Case {
