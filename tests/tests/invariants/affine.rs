@@ -27,47 +27,6 @@ use mca_core::switching::SwitchingCriterion;
 /// Size of the velocity gradient times `dt`: strains of 1e-7 a step.
 const STRAIN: Real = 1e-7;
 
-/// Continuum stress of the symmetric strain `e` (upper-left `N x N` block) in `mode`,
-/// as `[[Real; 3]; 3]` including `zz`, Pa.
-fn continuum<D: Setup>(scene: &Scene<D>, e: &[[Real; 3]; 3]) -> [[Real; 3]; 3] {
-    let g = scene.material.shear();
-    let lam = scene.material.lambda();
-    let lam_d = if scene.mode == StressMode::PlaneStress {
-        2.0 * g * lam / (lam + 2.0 * g)
-    } else {
-        lam
-    };
-    let tr: Real = (0..D::N).map(|k| e[k][k]).sum();
-    let mut s = [[0.0; 3]; 3];
-    for a in 0..D::N {
-        for b in 0..D::N {
-            s[a][b] = 2.0 * g * e[a][b] + if a == b { lam_d * tr } else { 0.0 };
-        }
-    }
-    if scene.mode == StressMode::PlaneStrain {
-        s[2][2] = lam * tr;
-    }
-    s
-}
-
-/// Sets `v = L x`, `omega = skew L` on every automaton of a kinematic solver and
-/// advances one step.
-fn affine_step<D: Setup, R: ResponseFunction<D>, Sw: SwitchingCriterion<D>>(
-    s: &mut Solver<D, R, Sw>,
-    l: &[[Real; 3]; 3],
-) -> TestResult {
-    let w = [
-        0.5 * (l[2][1] - l[1][2]),
-        0.5 * (l[0][2] - l[2][0]),
-        0.5 * (l[1][0] - l[0][1]),
-    ];
-    for i in 0..s.automata.owned {
-        s.automata.vel[i] = mat_vec::<D>(l, &s.automata.pos[i]);
-        s.automata.angvel[i] = D::ang3(w);
-    }
-    advance(s)
-}
-
 /// Automata whose own neighbourhood and all of whose neighbours' neighbourhoods are
 /// complete (coordination `full`, the largest in the packing).
 fn deep<D: Setup>(scene: &Scene<D>) -> Vec<bool> {

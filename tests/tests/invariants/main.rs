@@ -29,6 +29,7 @@ mod permutation;
 mod plastic_return;
 mod rigid;
 mod stable_dt;
+mod surface;
 mod symmetry;
 mod third_law;
 mod watch;

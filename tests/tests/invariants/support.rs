@@ -538,3 +538,44 @@ pub fn violent_plastic<D: Setup>(
     Motion::typical(scene, 100).apply(&mut s, &mut Rng::new(seed));
     s
 }
+
+/// Continuum stress of the symmetric strain `e` (upper-left `N x N` block) in `mode`,
+/// as `[[Real; 3]; 3]` including `zz`, Pa.
+pub fn continuum<D: Setup>(scene: &Scene<D>, e: &[[Real; 3]; 3]) -> [[Real; 3]; 3] {
+    let g = scene.material.shear();
+    let lam = scene.material.lambda();
+    let lam_d = if scene.mode == StressMode::PlaneStress {
+        2.0 * g * lam / (lam + 2.0 * g)
+    } else {
+        lam
+    };
+    let tr: Real = (0..D::N).map(|k| e[k][k]).sum();
+    let mut s = [[0.0; 3]; 3];
+    for a in 0..D::N {
+        for b in 0..D::N {
+            s[a][b] = 2.0 * g * e[a][b] + if a == b { lam_d * tr } else { 0.0 };
+        }
+    }
+    if scene.mode == StressMode::PlaneStrain {
+        s[2][2] = lam * tr;
+    }
+    s
+}
+
+/// Sets `v = L x`, `omega = skew L` on every automaton of a kinematic solver and
+/// advances one step.
+pub fn affine_step<D: Setup, R: ResponseFunction<D>, Sw: SwitchingCriterion<D>>(
+    s: &mut Solver<D, R, Sw>,
+    l: &[[Real; 3]; 3],
+) -> TestResult {
+    let w = [
+        0.5 * (l[2][1] - l[1][2]),
+        0.5 * (l[0][2] - l[2][0]),
+        0.5 * (l[1][0] - l[0][1]),
+    ];
+    for i in 0..s.automata.owned {
+        s.automata.vel[i] = mat_vec::<D>(l, &s.automata.pos[i]);
+        s.automata.angvel[i] = D::ang3(w);
+    }
+    advance(s)
+}
