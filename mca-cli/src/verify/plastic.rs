@@ -113,6 +113,8 @@ pub struct Case {
     pub mat: Mat,
     /// Strain path.
     pub load: PathLoad,
+    /// `[specimen] surface_correction`.
+    pub surface: bool,
 }
 
 /// The cases.
@@ -124,6 +126,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         size: if quick { [12, 24, 1] } else { [24, 48, 1] },
         mat: ALUMINIUM,
         load: PathLoad::Tension,
+        surface: false,
     }];
     let small2 = if quick { [12, 24, 1] } else { [24, 48, 1] };
     v.push(Case {
@@ -133,6 +136,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         size: [small2[0], small2[0], 1],
         mat: SHEAR,
         load: PathLoad::Shear,
+        surface: false,
     });
     v.push(Case {
         name: "plastic-cycle-hex-pe",
@@ -141,6 +145,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         size: small2,
         mat: ALUMINIUM,
         load: PathLoad::Cycle,
+        surface: false,
     });
     // The 3D cases need 12 automata across to meet the 2 % tolerances (at 8x16x8 the
     // yield stress is 2.7-2.8 % high: the core is two automata from the free faces,
@@ -153,6 +158,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: [12, 24, 12],
             mat: ALUMINIUM,
             load: PathLoad::Tension,
+            surface: false,
         });
         v.push(Case {
             name: "seed-plastic-fcc",
@@ -163,6 +169,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: [12, 24, 12],
             mat: SEED,
             load: PathLoad::Tension,
+            surface: false,
         });
         v.push(Case {
             name: "plastic-shear-fcc",
@@ -171,6 +178,17 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: [12, 12, 12],
             mat: SHEAR,
             load: PathLoad::Shear,
+            surface: false,
+        });
+        // With the surface correction (`docs/surface-correction.md`).
+        v.push(Case {
+            name: "plastic-tension-fcc-surface",
+            dim: 3,
+            lattice: "fcc",
+            size: [12, 24, 12],
+            mat: ALUMINIUM,
+            load: PathLoad::Tension,
+            surface: true,
         });
         v.push(Case {
             name: "plastic-cycle-fcc",
@@ -179,6 +197,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             size: [12, 24, 12],
             mat: ALUMINIUM,
             load: PathLoad::Cycle,
+            surface: false,
         });
     }
     v
@@ -474,7 +493,8 @@ fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) 
          yield_stress = {:e}\n\
          hardening = {{ kind = \"linear\", slope = {:e}, slope_kind = \"{}\" }}\n\n\
          [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
-         [specimen]\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n\
+         [specimen]\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\
+         surface_correction = {}\n\n\
          [[group]]\nname = \"core\"\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\n",
         case.name,
         m.young,
@@ -484,6 +504,7 @@ fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) 
         case.lattice,
         vec!["0.0"; dim].join(", "),
         vec_s(&ext),
+        case.surface,
         vec_s(&quarter),
         vec_s(&three),
     );
