@@ -12,6 +12,7 @@ mod critical_step;
 pub mod elastic;
 mod figure;
 mod fracture;
+mod hole;
 mod plastic;
 mod plastic_paths;
 mod static_cases;
@@ -146,6 +147,9 @@ pub fn dump_scenes(quick: bool, filter: Option<&str>, dir: &Path) -> Result<()> 
     for c in bending::cases(quick).iter().filter(|c| keep(&c.name)) {
         crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
     }
+    for c in hole::cases().iter().filter(|c| keep(&c.name)) {
+        crate::atomic::write(&dir.join(format!("{}.toml", c.name)), c.scene().as_bytes())?;
+    }
     Ok(())
 }
 
@@ -214,6 +218,12 @@ pub fn cases(
         out.extend(case.run()?);
     }
     for case in bending::cases(quick) {
+        if filter.is_some_and(|f| !case.name.contains(f)) {
+            continue;
+        }
+        out.extend(case.run()?);
+    }
+    for case in hole::cases() {
         if filter.is_some_and(|f| !case.name.contains(f)) {
             continue;
         }
