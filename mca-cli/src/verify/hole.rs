@@ -191,10 +191,11 @@ mod tests {
     use super::kirsch_yy;
 
     #[test]
-    fn kirsch_gives_three_at_the_rim_and_one_far_away() {
+    fn kirsch_gives_three_across_the_rim_none_along_it_and_one_far_away() {
         let a = 2.0;
         assert!((kirsch_yy(a, 0.0, a) - 3.0).abs() < 1e-12);
-        assert!((kirsch_yy(0.0, a, a) + 1.0).abs() < 1e-12);
+        // On the load axis at the rim, sigma_yy is the radial stress of a free rim.
+        assert!(kirsch_yy(0.0, a, a).abs() < 1e-12);
         assert!((kirsch_yy(1e4, 3e4, a) - 1.0).abs() < 1e-6);
         // The ligament: 1 + a^2 / (2 r^2) + 3 a^4 / (2 r^4).
         let r = 1.5 * a;
