@@ -12,6 +12,7 @@
 use super::gather::finish_stress;
 use super::pair_class::PairConstants;
 use super::par::DisjointSlice;
+use super::prefetch;
 use super::state::{zz_of, Incidence, Pairs};
 use super::Solver;
 use crate::math::{Dim, Real, VectorSpace};
@@ -169,8 +170,23 @@ fn scatter_range<D: Dim, const STRESS: bool, const FORCES: bool>(
     ends.torque.fill(D::AngVector::zero());
     ends.stress.fill(D::Sym::default());
     let cut = p.cut();
+    let fetch = prefetch::worth_it(cut.ij.len());
     for k in walk {
         let k = cut.index(k);
+        if fetch {
+            // The `j` end of the pair `AHEAD_PAIRS` on: its sums are read and written
+            // out of order (the `i` ends follow each other).
+            if let Some(&[_, ja]) = cut.ij.get(k + prefetch::AHEAD_PAIRS) {
+                let la = (ja as usize).wrapping_sub(lo);
+                if FORCES {
+                    prefetch::element(ends.force, la);
+                    prefetch::element(ends.torque, la);
+                }
+                if STRESS {
+                    prefetch::element(ends.stress, la);
+                }
+            }
+        }
         let [i, j] = cut.ij[k];
         // Local indices; an end outside the range wraps to a large value.
         let (li, lj) = ((i as usize).wrapping_sub(lo), (j as usize).wrapping_sub(lo));
