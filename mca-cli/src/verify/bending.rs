@@ -30,17 +30,12 @@
 //! 0.813 and 0.919 (0.847 at `nu = 0`, 0.799 at 0.45, h = 8). So SC and square are
 //! checked against the beam (2 %); FCC, HCP and hexagonal are reported.
 
-use super::CaseResult;
+use super::{CaseResult, ALU_DENSITY as RHO, ALU_POISSON as NU, ALU_YOUNG as E, SPACING as D};
 use crate::build::{layer_height, SceneDim};
 use crate::scene::Scene;
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use mca_core::math::{Real, D2, D3};
 
-const E: f64 = 70e9;
-const NU: f64 = 0.3;
-const RHO: f64 = 2700.0;
-/// Lattice spacing, m.
-const D: f64 = 1e-3;
 /// Beam length over its depth.
 const SLENDERNESS: usize = 5;
 /// Tip speed, m/s, and the run's duration, s: the tip moves `u = V T` (0.5 um).
@@ -153,18 +148,7 @@ impl Case {
     fn measure<Dm: SceneDim>(&self, scene: &Scene) -> Result<Vec<CaseResult>> {
         let start = std::time::Instant::now();
         let (built, report) = super::elastic::run_case::<Dm>(scene)?;
-        let last = |name: &str| -> Result<f64> {
-            let k = report
-                .series
-                .column(name)
-                .ok_or_else(|| anyhow!("case {}: no column {name}", self.name))?;
-            report
-                .series
-                .rows
-                .last()
-                .map(|r| r[k])
-                .ok_or_else(|| anyhow!("case {}: no rows", self.name))
-        };
+        let last = |name: &str| super::last_value(&report, &self.name, name);
         let (force, time) = (last("reaction_tip_y")?, last("time")?);
         let u = V * time;
         let p = &built.packing;

@@ -23,15 +23,10 @@
 //! hole, `a = 5 d` in a plate `40 a` wide, the corrected rows read 3.3e-2 low and
 //! 3.0e-2 high, the uncorrected 3.1e-2 and 5.9e-2 high.
 
-use super::CaseResult;
+use super::{CaseResult, ALU_DENSITY as RHO, ALU_POISSON as NU, ALU_YOUNG as E, SPACING as D};
 use anyhow::{anyhow, Result};
 use mca_core::math::{Real, D2};
 
-const E: f64 = 70e9;
-const NU: f64 = 0.3;
-const RHO: f64 = 2700.0;
-/// Lattice spacing, m.
-const D: f64 = 1e-3;
 /// Hole radius over the spacing.
 const RADIUS: f64 = 8.0;
 /// Plate width over the hole radius.
@@ -133,18 +128,7 @@ impl Case {
         let scene = super::case_scene(&self.name, &self.scene())?;
         let start = std::time::Instant::now();
         let (built, report) = super::elastic::run_case::<D2>(&scene)?;
-        let last = |name: &str| -> Result<f64> {
-            let k = report
-                .series
-                .column(name)
-                .ok_or_else(|| anyhow!("case {}: no column {name}", self.name))?;
-            report
-                .series
-                .rows
-                .last()
-                .map(|r| r[k])
-                .ok_or_else(|| anyhow!("case {}: no rows", self.name))
-        };
+        let last = |name: &str| super::last_value(&report, &self.name, name);
         let far = last("far")?;
         let [cx, cy] = Self::centre();
         let a = RADIUS * D;

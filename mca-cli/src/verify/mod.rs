@@ -100,6 +100,29 @@ fn dimension_name(mode: Option<&str>) -> String {
     }
 }
 
+/// The last row's value of the series column `column` of case `case`'s run.
+fn last_value(report: &crate::runner::RunReport, case: &str, column: &str) -> Result<f64> {
+    let k = report
+        .series
+        .column(column)
+        .ok_or_else(|| anyhow::anyhow!("case {case}: no column {column}"))?;
+    report
+        .series
+        .rows
+        .last()
+        .map(|r| r[k])
+        .ok_or_else(|| anyhow::anyhow!("case {case}: no rows"))
+}
+
+/// The aluminium of the static elastic cases (`bending`, `hole`): Young's modulus, Pa.
+const ALU_YOUNG: f64 = 70e9;
+/// Its Poisson's ratio.
+const ALU_POISSON: f64 = 0.3;
+/// Its density, kg/m^3.
+const ALU_DENSITY: f64 = 2700.0;
+/// The lattice spacing of those cases, m.
+const SPACING: f64 = 1e-3;
+
 /// The scene of a case from its text; a parse error names the case.
 fn case_scene(name: &str, text: &str) -> Result<crate::scene::Scene> {
     toml::from_str(text).map_err(|e| anyhow::anyhow!("case {name}: {e}"))
