@@ -7,6 +7,7 @@ use crate::registry::SceneInfo;
 use crate::runner::RunReport;
 use crate::scene::Scene;
 use anyhow::Result;
+use mca_lattice::SurfaceReport;
 use serde_json::{json, Map, Value};
 use std::path::Path;
 
@@ -58,8 +59,26 @@ pub fn write(out: &Path, scene: &Scene, info: &SceneInfo, report: &RunReport) ->
     )
 }
 
+/// What the surface correction did, in one line.
+fn surface_line(s: &SurfaceReport) -> String {
+    format!(
+        "{} of {} surface automata held to their tangential frame, {} pair faces scaled \
+         by {:.3}-{:.3}; largest frame residual {:.3} -> {:.3}",
+        s.conditioned_automata,
+        s.surface_automata,
+        s.surface_pairs,
+        s.lambda_min,
+        s.lambda_max,
+        s.residual_before,
+        s.residual_after
+    )
+}
+
 /// Prints the loop time, the phase timers and what was written.
 pub fn print(out: &Path, info: &SceneInfo, report: &RunReport) {
+    if let Some(s) = &info.surface_correction {
+        println!("surface correction: {}", surface_line(s));
+    }
     if info.solver == "static" {
         println!(
             "Static solution in {:.3} s for {} load steps with {} automata",
@@ -131,18 +150,7 @@ pub fn print_check(scene: &Path, info: &SceneInfo) {
         println!("  {:<22} {n} automata", format!("group {g}"));
     }
     if let Some(s) = &info.surface_correction {
-        println!(
-            "  {:<22} {} of {} surface automata held to their tangential frame, {} pair \
-             faces scaled by {:.3}-{:.3}; largest frame residual {:.3} -> {:.3}",
-            "surface correction",
-            s.conditioned_automata,
-            s.surface_automata,
-            s.surface_pairs,
-            s.lambda_min,
-            s.lambda_max,
-            s.residual_before,
-            s.residual_after
-        );
+        println!("  {:<22} {}", "surface correction", surface_line(s));
     }
     if let Some(e) = &info.estimate {
         println!("  {:<22} {}", "memory", estimate::bytes(e.memory_bytes));
