@@ -51,7 +51,7 @@ pub struct SurfaceReport {
     pub conditioned_automata: usize,
     /// Pairs between two surface automata (the ones whose faces may change).
     pub surface_pairs: usize,
-    /// Smallest and largest factor applied to a face area.
+    /// Smallest factor applied to a face area.
     pub lambda_min: Real,
     /// Largest factor applied to a face area.
     pub lambda_max: Real,
@@ -411,16 +411,6 @@ mod tests {
         SpecimenBuilder::new(lattice, shape).build().unwrap()
     }
 
-    /// Pairs per automaton.
-    fn coordination<D: Dim>(p: &Packing<D>) -> Vec<usize> {
-        let mut c = vec![0; p.len()];
-        for g in &p.pairs {
-            c[g.i as usize] += 1;
-            c[g.j as usize] += 1;
-        }
-        c
-    }
-
     /// Each pair's factor: its area over the lattice's.
     fn factors<D: Dim>(p: &Packing<D>, s0: Real) -> Vec<Real> {
         p.pairs.iter().map(|g| g.area / s0).collect()
@@ -461,7 +451,7 @@ mod tests {
     fn an_fcc_face_gets_three_halves_on_its_in_plane_pairs() {
         let lattice = Fcc::new(1e-3).unwrap();
         let mut p = block3(&lattice, 6.0);
-        let c = coordination(&p);
+        let c = p.coordination();
         let r = correct_surface(&mut p);
         assert!(r.residual_before > 0.2, "{r:?}");
         assert!(r.residual_after < 1e-6, "{r:?}");
@@ -488,7 +478,7 @@ mod tests {
         // Rows along x: the y faces are close-packed rows, the x faces zigzag.
         let lattice = Hexagonal::new(1e-3, 1e-3).unwrap();
         let mut p = block2(&lattice, 12.0);
-        let c = coordination(&p);
+        let c = p.coordination();
         let r = correct_surface(&mut p);
         assert_eq!(r.clamped, 0);
         let (ylo, yhi) = extent(&p, 1);

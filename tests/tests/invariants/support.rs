@@ -11,7 +11,7 @@
 
 use mca_core::lattice::Lattice;
 use mca_core::material::{IsotropicElastic, StressMode};
-use mca_core::math::{Dim, Real, VectorSpace, D2, D3};
+use mca_core::math::{Dim, Real, SymTensor, VectorSpace, D2, D3};
 use mca_core::packing::Packing;
 use mca_core::response::ResponseFunction;
 use mca_core::solver::{Solver, SolverConfig};
@@ -578,4 +578,33 @@ pub fn affine_step<D: Setup, R: ResponseFunction<D>, Sw: SwitchingCriterion<D>>(
         s.automata.angvel[i] = D::ang3(w);
     }
     advance(s)
+}
+
+/// Largest relative deviation of the average stress from `expect` over the flagged
+/// automata, and the largest force over `|sigma| S`.
+pub fn deviation<D: Setup, R: ResponseFunction<D>, Sw: SwitchingCriterion<D>>(
+    s: &Solver<D, R, Sw>,
+    expect: &[[Real; 3]; 3],
+    flag: &[bool],
+) -> (Real, Real) {
+    let scale = expect
+        .iter()
+        .flatten()
+        .fold(0.0, |m: Real, v| m.max(v.abs()));
+    let area = s
+        .pairs
+        .per_pair(|c| c.area)
+        .into_iter()
+        .fold(0.0, Real::max);
+    let (mut es, mut ef): (Real, Real) = (0.0, 0.0);
+    for i in (0..s.automata.owned).filter(|&i| flag[i]) {
+        let t = s.stress_of(i).to_sym3();
+        for a in 0..3 {
+            for b in 0..3 {
+                es = es.max((t.get(a, b) - expect[a][b]).abs() / scale);
+            }
+        }
+        ef = ef.max(s.automata.force[i].norm() / (scale * area));
+    }
+    (es, ef)
 }

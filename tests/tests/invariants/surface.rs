@@ -13,7 +13,7 @@
 
 use crate::support::*;
 use mca_core::material::StressMode;
-use mca_core::math::{Real, SymTensor, VectorSpace};
+use mca_core::math::{Real, VectorSpace};
 use mca_core::solver::MeanStressScheme;
 use mca_lattice::correct_surface;
 use proptest::test_runner::TestCaseError;
@@ -74,13 +74,6 @@ fn face_deviation<D: Setup>(
         e[k][k] = l[k][k] * scene.dt;
     }
     let expect = continuum(&scene, &e);
-    let scale = expect[axis][axis].abs();
-    let area = scene
-        .packing
-        .pairs
-        .iter()
-        .map(|g| g.area)
-        .fold(0.0, Real::max);
     let x = &scene.packing.positions;
     let (lo, hi): (Vec<Real>, Vec<Real>) = (0..D::N)
         .map(|k| {
@@ -90,26 +83,19 @@ fn face_deviation<D: Setup>(
         })
         .unzip();
     let d = case.spacing;
-    let (mut es, mut ef, mut count): (Real, Real, usize) = (0.0, 0.0, 0);
-    for i in 0..scene.packing.len() {
-        let p = x[i];
-        let along = (p.get(axis) - lo[axis]) / (hi[axis] - lo[axis]);
-        let faces = (0..D::N)
-            .filter(|&k| k != axis)
-            .filter(|&k| p.get(k) < lo[k] + 0.3 * d || p.get(k) > hi[k] - 0.3 * d)
-            .count();
-        if faces != 1 || !(1.0 / 3.0..=2.0 / 3.0).contains(&along) {
-            continue;
-        }
-        count += 1;
-        let t = s.stress_of(i).to_sym3();
-        for a in 0..3 {
-            for b in 0..3 {
-                es = es.max((t.get(a, b) - expect[a][b]).abs() / scale);
-            }
-        }
-        ef = ef.max(s.automata.force[i].norm() / (scale * area));
-    }
+    let flag: Vec<bool> = x
+        .iter()
+        .map(|p| {
+            let along = (p.get(axis) - lo[axis]) / (hi[axis] - lo[axis]);
+            let faces = (0..D::N)
+                .filter(|&k| k != axis)
+                .filter(|&k| p.get(k) < lo[k] + 0.3 * d || p.get(k) > hi[k] - 0.3 * d)
+                .count();
+            faces == 1 && (1.0 / 3.0..=2.0 / 3.0).contains(&along)
+        })
+        .collect();
+    let count = flag.iter().filter(|&&f| f).count();
+    let (es, ef) = deviation(&s, &expect, &flag);
     Ok((es, ef, count))
 }
 
