@@ -281,7 +281,7 @@ impl Case {
         let scene = super::case_scene(self.name, &self.scene())?;
         let start = std::time::Instant::now();
         let shear = self.load == PathLoad::Shear;
-        let (curve, automata) = match self.dim {
+        let (curve, automata, lateral) = match self.dim {
             2 => curve(&run_case::<D2>(&scene)?, shear),
             _ => curve(&run_case::<D3>(&scene)?, shear),
         };
@@ -289,7 +289,9 @@ impl Case {
         match self.load {
             PathLoad::Tension => {}
             PathLoad::Shear => return self.shear_results(&curve, automata, wall, figures),
-            PathLoad::Cycle => return self.cycle_results(&curve, automata, wall, figures),
+            PathLoad::Cycle => {
+                return self.cycle_results(&curve, lateral.as_ref(), automata, wall, figures)
+            }
         }
         // Split into loading (up to the peak strain) and unloading.
         let k_peak = curve
@@ -324,6 +326,17 @@ impl Case {
         }
         let (e1, b1) = fit(&elastic);
         let (e2, b2) = fit(&hardening);
+        // The same window of the core's `sigma_yy - (sigma_xx + sigma_zz) / 2` (3D): the
+        // von Mises stress of the core's stress state, whatever lateral stress the
+        // specimen's free faces leave in it.
+        let vm_slope = lateral.map(|lat| {
+            let window: Vec<_> = lat[..=k_peak]
+                .iter()
+                .copied()
+                .filter(|p| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain)
+                .collect();
+            fit(&window).0
+        });
         let (e3, b3) = fit(&unl);
         let yield_measured = e1 * (b2 - b1) / (e1 - e2) + b1;
         let et = m.tangent_modulus();
@@ -396,6 +409,19 @@ impl Case {
                 automata,
                 wall,
             ));
+            if let Some(slope) = vm_slope {
+                out.push(CaseResult::new(
+                    self.name,
+                    dim,
+                    self.lattice,
+                    "von_mises_tangent_modulus",
+                    et_exp,
+                    slope,
+                    Some(0.03),
+                    automata,
+                    wall,
+                ));
+            }
             out.push(CaseResult::new(
                 self.name,
                 dim,
@@ -531,6 +557,16 @@ fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) 
              group = \"core\"\ncomponent = \"{comp}\"\n\n"
         );
     }
+    // Uniaxial paths in 3D: the core's lateral stresses (`latx`, `latz`), for the von
+    // Mises stress of its stress state.
+    if dim == 3 && case.load != PathLoad::Shear {
+        for (name, comp) in [("latx", "xx"), ("latz", "zz")] {
+            t += &format!(
+                "[[measure]]\nkind = \"group-stress\"\nname = \"{name}\"\n\
+                 group = \"core\"\ncomponent = \"{comp}\"\n\n"
+            );
+        }
+    }
     for (name, side, ax, table) in ends {
         let comps: Vec<String> = (0..dim)
             .map(|k| {
@@ -557,21 +593,31 @@ fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) 
 pub(super) type Curve = Vec<(f64, f64)>;
 
 /// The gauge curve: `(eps_yy, sigma_yy)`, or for pure shear the engineering shear
-/// strain and the shear stress `(eps_yy - eps_xx, (sigma_yy - sigma_xx) / 2)`.
+/// strain and the shear stress `(eps_yy - eps_xx, (sigma_yy - sigma_xx) / 2)`; the
+/// automata; and, where the lateral stresses are measured (3D tension and cycle), the
+/// curve of
+/// `(eps_yy, sigma_yy - (sigma_xx + sigma_zz) / 2)`.
 fn curve<Dm: mca_core::math::Dim>(
     (built, report): &(Built<Dm>, RunReport),
     shear: bool,
-) -> (Curve, usize) {
-    let col = |n: &str| report.series.column(n).unwrap_or(0);
+) -> (Curve, usize, Option<Curve>) {
+    let s = &report.series;
+    let col = |n: &str| s.column(n).unwrap_or(0);
     let (ke, ks, kex, ksx) = (col("eps"), col("sig"), col("epsx"), col("sigx"));
-    let points = report.series.rows.iter().map(|r| {
+    let points = s.rows.iter().map(|r| {
         if shear {
             (r[ke] - r[kex], 0.5 * (r[ks] - r[ksx]))
         } else {
             (r[ke], r[ks])
         }
     });
-    (points.collect(), built.packing.len())
+    let lateral = s.column("latx").zip(s.column("latz")).map(|(kx, kz)| {
+        s.rows
+            .iter()
+            .map(|r| (r[ke], r[ks] - 0.5 * (r[kx] + r[kz])))
+            .collect()
+    });
+    (points.collect(), built.packing.len(), lateral)
 }
 
 fn run_case<Dm: SceneDim>(scene: &Scene) -> Result<(Built<Dm>, RunReport)> {

@@ -94,10 +94,12 @@ impl Case {
 
     /// Tension to the peak strain, then compression to minus the peak strain: the
     /// reverse yield stress (isotropic hardening: minus the peak stress) and the
-    /// compressive tangent modulus.
+    /// compressive tangent modulus, also of the core's von Mises stress when its
+    /// `lateral` curve (`sigma_yy - (sigma_xx + sigma_zz) / 2`, 3D) is given.
     pub(super) fn cycle_results(
         &self,
         curve: &Curve,
+        lateral: Option<&Curve>,
         automata: usize,
         wall: f64,
         figures: &mut Vec<Figure>,
@@ -138,6 +140,16 @@ impl Case {
         }
         let (e1, b1) = fit(&elastic);
         let (e2, b2) = fit(&flow);
+        // The same window of the von Mises stress's curve (same rows as `curve`).
+        let vm_slope = lateral.map(|lat| {
+            let reverse = &lat[k_peak..][..=k_min];
+            fit(&window(
+                reverse,
+                eps_min + 0.05 * span,
+                eps_min + 0.5 * span,
+            ))
+            .0
+        });
         let reverse_yield = e1 * (b2 - b1) / (e1 - e2) + b1;
         let mut analytic = vec![(0.0, 0.0)];
         if three_d {
@@ -178,6 +190,16 @@ impl Case {
                 automata,
                 wall,
             ));
+            if let Some(slope) = vm_slope {
+                out.push(self.result(
+                    "von_mises_reverse_tangent_modulus",
+                    et,
+                    slope,
+                    Some(0.05),
+                    automata,
+                    wall,
+                ));
+            }
         }
         Ok(out)
     }
