@@ -7,9 +7,12 @@
 //! gauge-section and apparent (specimen-level). Writes `work_precision.csv`,
 //! `work_precision.{png,svg}` (gauge-section error against wall time, log-log, one
 //! panel for E and one for nu) and `work_precision_apparent.{png,svg}` (the same with
-//! the apparent errors). A peer CSV (`bench/peers/lammps_work_precision.py`, same columns)
-//! is drawn on the same panels and compared: nu error at equal cost, and cost at the
-//! peer's E error.
+//! the apparent errors). Each width also runs once more with the surface correction
+//! (`[specimen] surface_correction`, code `mca-surface`, at the larger time-step factor
+//! only: the errors do not depend on the step), which removes most of the apparent
+//! errors' compliant surface layer. A peer CSV (`bench/peers/lammps_work_precision.py`,
+//! same columns) is drawn on the same panels and compared with each of our variants:
+//! nu error at equal cost, and cost at the peer's E error.
 
 pub mod compare;
 pub mod table;
@@ -35,9 +38,14 @@ fn widths(quick: bool) -> &'static [usize] {
 /// `[run] safety` factors: the default and the largest allowed.
 const SAFETY: [f64; 2] = [0.3, 0.5];
 
-/// Runs the tension case of width `w` at time-step factor `safety`.
-fn run_one(w: usize, safety: f64) -> Result<Point> {
-    let case = Case::tension_fcc(&format!("work-precision-w{w}"), w);
+/// Code name of the runs with the surface correction.
+const SURFACE_CODE: &str = "mca-surface";
+
+/// Runs the tension case of width `w` at time-step factor `safety`, with the surface
+/// correction when `surface`.
+fn run_one(w: usize, safety: f64, surface: bool) -> Result<Point> {
+    let mut case = Case::tension_fcc(&format!("work-precision-w{w}"), w);
+    case.surface = surface;
     let text = case
         .scene()
         .replacen("[run]\n", &format!("[run]\nsafety = {safety}\n"), 1);
@@ -57,7 +65,7 @@ fn run_one(w: usize, safety: f64) -> Result<Point> {
         row("apparent_poisson_ratio")?,
     );
     Ok(Point {
-        code: "mca".into(),
+        code: if surface { SURFACE_CODE } else { "mca" }.into(),
         width: w,
         automata: e.automata,
         dt_factor: safety,
@@ -82,7 +90,7 @@ fn series(points: &[Point], colour: usize, err: fn(&Point) -> f64) -> Vec<Series
     factors.sort_by(f64::total_cmp);
     factors.dedup();
     let code = points.first().map_or("", |p| p.code.as_str());
-    let what = if code == "mca" {
+    let what = if code.starts_with("mca") {
         "safety"
     } else {
         "dt dx/c_P ="
@@ -103,6 +111,18 @@ fn series(points: &[Point], colour: usize, err: fn(&Point) -> f64) -> Vec<Series
         .collect()
 }
 
+/// The points of each code, in order of first appearance.
+fn by_code(points: &[Point]) -> Vec<(String, Vec<Point>)> {
+    let mut out: Vec<(String, Vec<Point>)> = Vec::new();
+    for p in points {
+        match out.iter_mut().find(|(c, _)| *c == p.code) {
+            Some((_, v)) => v.push(p.clone()),
+            None => out.push((p.code.clone(), vec![p.clone()])),
+        }
+    }
+    out
+}
+
 /// The figure: E and nu errors against wall time, gauge-section (`gauge`) or apparent.
 fn figure(ours: &[Point], peer: &[Point], gauge: bool) -> LogLog {
     let what = if gauge {
@@ -111,7 +131,12 @@ fn figure(ours: &[Point], peer: &[Point], gauge: bool) -> LogLog {
         "apparent (specimen)"
     };
     let panel = |title: &str, err: fn(&Point) -> f64| {
-        let mut s = series(ours, 0, err);
+        let mut s: Vec<Series> = by_code(ours)
+            .iter()
+            .enumerate()
+            // Colour 1 is the peer's.
+            .flat_map(|(k, (_, pts))| series(pts, if k == 0 { 0 } else { k + 1 }, err))
+            .collect();
         if !peer.is_empty() {
             s.extend(series(peer, 1, err));
         }
@@ -274,8 +299,9 @@ pub fn main(
         points.iter().for_each(print_row);
     } else {
         for &w in widths(quick) {
-            for safety in SAFETY {
-                let p = pool.install(|| run_one(w, safety))?;
+            let runs = SAFETY.iter().map(|&f| (f, false));
+            for (safety, surface) in runs.chain([(SAFETY[1], true)]) {
+                let p = pool.install(|| run_one(w, safety, surface))?;
                 print_row(&p);
                 points.push(p);
             }
@@ -299,9 +325,42 @@ pub fn main(
         apparent.display()
     );
     if !peer_points.is_empty() {
-        print_comparison(&points, &peer_points, true);
-        print_comparison(&points, &peer_points, false);
-        print_by_width(&points, &peer_points);
+        for (code, ours) in by_code(&points) {
+            println!("\n== {code} against {} ==", peer_points[0].code);
+            print_comparison(&ours, &peer_points, true);
+            print_comparison(&ours, &peer_points, false);
+            print_by_width(&ours, &peer_points);
+        }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::work_precision::table::tests::point;
+
+    #[test]
+    fn each_code_gets_its_own_colour_and_one_line_per_time_step_factor() {
+        let mut ours = vec![
+            point("mca", 1.0, 0.1, 0.1),
+            point("mca", 2.0, 0.05, 0.05),
+            point(SURFACE_CODE, 1.5, 0.01, 0.01),
+        ];
+        ours[1].dt_factor = 0.5;
+        let peer = vec![point("lammps-peri-lps", 3.0, 0.2, 0.2)];
+        let groups = by_code(&ours);
+        assert_eq!(groups.len(), 2);
+        assert_eq!((groups[0].0.as_str(), groups[0].1.len()), ("mca", 2));
+        assert_eq!((groups[1].0.as_str(), groups[1].1.len()), (SURFACE_CODE, 1));
+        let fig = figure(&ours, &peer, true);
+        let colours: Vec<(usize, bool)> = fig.panels[0]
+            .series
+            .iter()
+            .map(|s| (s.colour, s.dashed))
+            .collect();
+        // mca at two factors (solid, dashed), mca-surface, then the peer's colour 1.
+        assert_eq!(colours, vec![(0, false), (0, true), (2, false), (1, false)]);
+        assert!(fig.panels[0].series[2].label.starts_with(SURFACE_CODE));
+    }
 }
