@@ -8,7 +8,7 @@
 //! away.
 
 use crate::material::IsotropicElastic;
-use crate::math::{Dim, Real};
+use crate::math::{Dim, Real, SymTensor};
 use core::fmt::Debug;
 
 /// Constitutive law of the automata of a scene (one table of materials).
@@ -35,6 +35,26 @@ pub trait ResponseFunction<D: Dim>: Send + Sync {
         _dt: Real,
     ) -> Real {
         1.0
+    }
+    /// Whether [`ResponseFunction::plane_stress_return`] is implemented: plane-stress
+    /// scenes refuse a model with a correction without it.
+    const PLANE_STRESS: bool = false;
+    /// The return of a trial average stress in plane stress (formulation 6.5), whose
+    /// `sigma_zz = 0` a radial return of the 3D deviator would not keep: the returned
+    /// in-plane stress as `p I + M (trial - p I)` (Pa, with `zz` staying 0), given as
+    /// `(M, p)`, updating the state. The solver maps the automaton's specific forces
+    /// with that factor about that pivot (formulation 6.2-6.3). The default is the
+    /// radial return about the 3D mean; implement it together with
+    /// [`ResponseFunction::PLANE_STRESS`].
+    #[inline]
+    fn plane_stress_return(
+        &self,
+        id: u16,
+        trial: &D::Sym,
+        state: &mut Self::State,
+        dt: Real,
+    ) -> (Real, Real) {
+        (self.return_factor(id, trial, state, dt), trial.mean())
     }
     /// Equivalent plastic strain held in a state (0 for elastic models).
     #[inline]

@@ -1,6 +1,6 @@
 //! Issue acceptance: after every step every automaton's equivalent stress is at most its
 //! current yield stress, plus a stated tolerance, under random tension, compression and
-//! shear of yielding specimens in 3D and plane strain.
+//! shear of yielding specimens in 3D, plane strain and plane stress.
 //!
 //! Tolerance: the automaton stress is recomputed from the pair forces after the
 //! consistent return (formulation 6.3 iterated to consistency, `mca_core::solver`'s
@@ -179,6 +179,26 @@ proptest! {
             .unwrap();
         let (worst, eps_p) = worst_excess(&p, model(70e9, sy, h), StressMode::PlaneStrain, vy, vx, 400);
         eprintln!("pe: worst excess {worst:.3e}, max eps_p {eps_p:.2e}");
+        prop_assert!(eps_p > 0.0, "the specimen did not yield");
+        prop_assert!(worst <= tol(), "sigma_vm exceeds sigma_y by {worst:e} (relative)");
+    }
+
+    /// Plane stress (formulation 6.5): the plane-stress return keeps `sigma_zz = 0`, and
+    /// the equivalent stress of the in-plane state stays on the surface as in plane
+    /// strain. A radial return of the 3D deviator would leave the in-plane state up to
+    /// `p_3 (1 - M)` off it.
+    #[test]
+    fn equivalent_stress_stays_on_or_inside_the_yield_surface_plane_stress(
+        sy in 50e6..200e6f64, h in 0.0..20e9f64, theta in 0.0..std::f64::consts::TAU,
+    ) {
+        let v = 6.0 * sy / 100e6;
+        let (vy, vx) = (v * theta.cos(), v * theta.sin());
+        let hex = Hexagonal::new(1e-3, 1e-3).unwrap();
+        let p = SpecimenBuilder::<D2>::new(&hex, Shape::cuboid([0.0; 2].into(), [6e-3, 8e-3].into()))
+            .build()
+            .unwrap();
+        let (worst, eps_p) = worst_excess(&p, model(70e9, sy, h), StressMode::PlaneStress, vy, vx, 400);
+        eprintln!("ps: worst excess {worst:.3e}, max eps_p {eps_p:.2e}");
         prop_assert!(eps_p > 0.0, "the specimen did not yield");
         prop_assert!(worst <= tol(), "sigma_vm exceeds sigma_y by {worst:e} (relative)");
     }

@@ -115,6 +115,9 @@ pub struct Case {
     pub load: PathLoad,
     /// `[specimen] surface_correction`.
     pub surface: bool,
+    /// 2D in plane stress (else plane strain); the analytic uniaxial values are then
+    /// those of 3D (formulation 12.5).
+    pub plane_stress: bool,
 }
 
 /// The cases.
@@ -127,6 +130,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         mat: ALUMINIUM,
         load: PathLoad::Tension,
         surface: false,
+        plane_stress: false,
     }];
     let small2 = if quick { [12, 24, 1] } else { [24, 48, 1] };
     v.push(Case {
@@ -137,6 +141,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
         mat: SHEAR,
         load: PathLoad::Shear,
         surface: false,
+        plane_stress: false,
     });
     v.push(Case {
         name: "plastic-cycle-hex-pe",
@@ -146,7 +151,36 @@ pub fn cases(quick: bool) -> Vec<Case> {
         mat: ALUMINIUM,
         load: PathLoad::Cycle,
         surface: false,
+        plane_stress: false,
     });
+    // Plane stress (formulation 6.5): the plane-stress return keeps sigma_zz = 0, so
+    // uniaxial tension, shear and the cycle have the 3D analytic values.
+    for (name, load, mat, size) in [
+        (
+            "plastic-tension-hex-ps",
+            PathLoad::Tension,
+            ALUMINIUM,
+            small2,
+        ),
+        (
+            "plastic-shear-hex-ps",
+            PathLoad::Shear,
+            SHEAR,
+            [small2[0], small2[0], 1],
+        ),
+        ("plastic-cycle-hex-ps", PathLoad::Cycle, ALUMINIUM, small2),
+    ] {
+        v.push(Case {
+            name,
+            dim: 2,
+            lattice: "hex",
+            size,
+            mat,
+            load,
+            surface: false,
+            plane_stress: true,
+        });
+    }
     // The 3D cases need 12 automata across to meet the 2 % tolerances (at 8x16x8 the
     // yield stress is 2.7-2.8 % high: the core is two automata from the free faces,
     // and the error falls with width); they run in the full suite.
@@ -159,6 +193,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             mat: ALUMINIUM,
             load: PathLoad::Tension,
             surface: false,
+            plane_stress: false,
         });
         v.push(Case {
             name: "seed-plastic-fcc",
@@ -170,6 +205,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             mat: SEED,
             load: PathLoad::Tension,
             surface: false,
+            plane_stress: false,
         });
         v.push(Case {
             name: "plastic-shear-fcc",
@@ -179,6 +215,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             mat: SHEAR,
             load: PathLoad::Shear,
             surface: false,
+            plane_stress: false,
         });
         // With the surface correction (`docs/surface-correction.md`).
         v.push(Case {
@@ -189,6 +226,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             mat: ALUMINIUM,
             load: PathLoad::Tension,
             surface: true,
+            plane_stress: false,
         });
         v.push(Case {
             name: "plastic-cycle-fcc",
@@ -198,6 +236,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             mat: ALUMINIUM,
             load: PathLoad::Cycle,
             surface: false,
+            plane_stress: false,
         });
     }
     v
@@ -345,12 +384,9 @@ impl Case {
         // analytic peak strain (the gauge peak differs slightly from the nominal one).
         let residual = -b3 / e3 + (peak_strain - peak.0);
         let residual_expected = peak_strain - sigma_peak / e_mod;
-        let dim = if self.dim == 3 {
-            "3d"
-        } else {
-            "2d-plane-strain"
-        };
-        let (e_exp, et_exp, sy_exp) = if self.dim == 3 {
+        let dim = self.dimension_name();
+        let uniaxial = self.uniaxial_stress();
+        let (e_exp, et_exp, sy_exp) = if uniaxial {
             (e_mod, et, sy)
         } else {
             // Plane strain: first yield of the in-plane uniaxial state and its elastic
@@ -371,7 +407,7 @@ impl Case {
         };
         // The figure's hardening line is the 3D one; plane strain's reference bends
         // after first yield, so its figure shows the elastic line only.
-        let et_line = if self.dim == 3 { et_exp } else { f64::NAN };
+        let et_line = if uniaxial { et_exp } else { f64::NAN };
         figures.push(self.figure(&curve, e_exp, sy_exp, et_line, peak.0));
         let mut out = vec![
             CaseResult::new(
@@ -397,7 +433,7 @@ impl Case {
                 wall,
             ),
         ];
-        if self.dim == 3 {
+        if uniaxial {
             out.push(CaseResult::new(
                 self.name,
                 dim,
@@ -508,10 +544,10 @@ fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) 
             vec_s(&hi)
         )
     };
-    let mode = if dim == 2 {
-        "mode = \"plane-strain\"\n"
-    } else {
-        ""
+    let mode = match (dim, case.plane_stress) {
+        (2, true) => "mode = \"plane-stress\"\n",
+        (2, false) => "mode = \"plane-strain\"\n",
+        _ => "",
     };
     let mut t = format!(
         "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\

@@ -8,12 +8,18 @@ use super::{CaseResult, Figure};
 use anyhow::{bail, Result};
 
 impl Case {
-    fn dimension_name(&self) -> &'static str {
-        if self.dim == 3 {
-            "3d"
-        } else {
-            "2d-plane-strain"
+    pub(super) fn dimension_name(&self) -> &'static str {
+        match (self.dim, self.plane_stress) {
+            (3, _) => "3d",
+            (_, true) => "2d-plane-stress",
+            _ => "2d-plane-strain",
         }
+    }
+
+    /// Whether the analytic uniaxial-stress values of formulation 12.5 apply (3D and
+    /// plane stress; plane strain has no closed form after yield).
+    pub(super) fn uniaxial_stress(&self) -> bool {
+        self.dim == 3 || self.plane_stress
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -105,7 +111,7 @@ impl Case {
         figures: &mut Vec<Figure>,
     ) -> Result<Vec<CaseResult>> {
         let m = self.mat;
-        let three_d = self.dim == 3;
+        let three_d = self.uniaxial_stress();
         // Plane strain has no closed form after yield; its loop is reported only.
         let (e, et) = if three_d {
             (m.young, m.tangent_modulus())

@@ -175,11 +175,11 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 ),
             });
         }
-        if R::HAS_CORRECTION && config.mode == StressMode::PlaneStress {
+        if R::HAS_CORRECTION && !R::PLANE_STRESS && config.mode == StressMode::PlaneStress {
             return Err(Error::Invalid {
                 what: "mode".into(),
-                why: "plasticity in plane stress needs its own return map (formulation 6.5), \
-                      which is not implemented; use plane strain or 3D"
+                why: "this material model has no plane-stress return (formulation 6.5: \
+                      `ResponseFunction::plane_stress_return`); use plane strain or 3D"
                     .into(),
             });
         }

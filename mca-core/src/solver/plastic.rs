@@ -77,6 +77,7 @@ use super::gather::gather_one;
 use super::par::CHUNK;
 use super::state::zz_of;
 use super::Solver;
+use crate::material::StressMode;
 use crate::math::{Dim, Real, Sym3, SymTensor};
 use crate::response::ResponseFunction;
 use crate::switching::SwitchingCriterion;
@@ -348,19 +349,52 @@ fn surface_root(a: &Sym3, b: &Sym3, t: Real) -> Option<Real> {
 /// states fell to 0.068 and their unconverged steps from 21 to 14. It acts only where
 /// the quadratic has no root, so returns near the yield surface are unchanged (every
 /// number of `mca verify` is).
+///
+/// `target` is the returned deviator's magnitude: `m |dev t|` for the radial return (the
+/// roots above); in plane stress, that of the in-plane map (the roots of the quadratic
+/// `|p (1 - m) dev F + m dev t| = target` in `p`).
 #[inline]
-fn surface_pivot(f: &Sym3, t: &Sym3, m: Real, p3: Real) -> Real {
+fn surface_pivot(f: &Sym3, t: &Sym3, m: Real, p3: Real, target: Real) -> Real {
     let (u, v) = (f.deviator(), t.deviator());
     let uu = u.ddot(&u);
-    let p = if uu > 0.0 && m < 1.0 {
+    let radial = target == m * dev_norm(t);
+    let p = if !(uu > 0.0 && m < 1.0) {
+        0.0
+    } else if radial {
         -2.0 * m * u.ddot(&v) / ((1.0 - m) * uu)
     } else {
-        0.0
+        let (a, b) = ((1.0 - m) * (1.0 - m) * uu, 2.0 * (1.0 - m) * m * u.ddot(&v));
+        let c = m * m * v.ddot(&v) - target * target;
+        let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
+        let (r1, r2) = ((-b + disc) / (2.0 * a), (-b - disc) / (2.0 * a));
+        if (r1 - p3).abs() <= (r2 - p3).abs() {
+            r1
+        } else {
+            r2
+        }
     };
     if p.is_finite() && (p - p3).abs() < p3.abs() {
         p
     } else {
         0.0
+    }
+}
+
+/// The return of an automaton's trial stress as `(M, p_3)`: the radial return about the
+/// 3D mean, or in plane stress (`ps`) the model's plane-stress return.
+#[inline]
+fn material_return<D: Dim, R: ResponseFunction<D>>(
+    response: &R,
+    ps: bool,
+    id: u16,
+    trial: &D::Sym,
+    state: &mut R::State,
+    dt: Real,
+) -> (Real, Real) {
+    if ps {
+        response.plane_stress_return(id, trial, state, dt)
+    } else {
+        (response.return_factor(id, trial, state, dt), trial.mean())
     }
 }
 
@@ -478,6 +512,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
     fn trial_return(&mut self) -> bool {
         let dt = self.config.dt;
         let zz = self.config.mode.has_virtual_zz();
+        let ps = self.config.mode == StressMode::PlaneStress;
         let au = &mut self.automata;
         let w = &mut self.plastic_work;
         let owned = au.owned;
@@ -504,9 +539,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 for l in 0..rf.len() {
                     let a = base + l;
                     state0[l] = state[l];
-                    let p3 = stress[a].mean();
-                    let m_trial =
-                        response.return_factor(material[a], &stress[a], &mut state[l], dt);
+                    let (m_trial, p3) =
+                        material_return(response, ps, material[a], &stress[a], &mut state[l], dt);
                     m0[l] = m_trial;
                     let m = predicted_factor(m_trial, ratio.get(a).copied());
                     rf[l] = 1.0;
@@ -524,8 +558,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         }
         // Ghost copies keep their factors; their side pivots are their trial means.
         // Without a yielding automaton no pair is re-split and they keep them as they are.
+        // In plane stress the pivot is that of the return of their trial (from a copy of
+        // their state: their owners advance the state).
         for a in owned..au.len() {
-            w.next[a] = (au.return_factor[a], au.stress[a].mean());
+            let m = au.return_factor[a];
+            let mut st = au.state[a];
+            let (_, p3) = material_return(response, ps, au.material[a], &au.stress[a], &mut st, dt);
+            w.next[a] = (m, p3);
             if any {
                 au.return_factor[a] = 1.0;
             }
@@ -554,6 +593,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         let dt = self.config.dt;
         let mode = self.config.mode;
         let zz = mode.has_virtual_zz();
+        let ps = mode == StressMode::PlaneStress;
         let (p, inc) = (&self.pairs, &self.incidence);
         let uniform = p.uniform();
         let au = &mut self.automata;
@@ -629,10 +669,20 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         trial.set_zz(szz_trial[a]);
                     }
                     let mut st = state0[a];
-                    let m_rr = response.return_factor(material[a], &trial, &mut st, dt);
+                    let (m_rr, p_rr) =
+                        material_return(response, ps, material[a], &trial, &mut st, dt);
                     state[l] = st;
                     let t3 = trial.to_sym3();
-                    let target = m_rr * dev_norm(&t3);
+                    // The returned deviator's magnitude: `M |dev T|` for the radial
+                    // return about the 3D mean; in plane stress that of the material's
+                    // in-plane map `p I + M (T - p I)` (`I` the in-plane identity, whose
+                    // deviator is not 0).
+                    let target = if ps {
+                        let i2 = Sym3::new(1.0, 1.0, 0.0, 0.0, 0.0, 0.0);
+                        dev_norm(&(i2 * p_rr + (t3 - i2 * p_rr) * m_rr))
+                    } else {
+                        m_rr * dev_norm(&t3)
+                    };
                     let now = dev_norm(&g.stress.to_sym3());
                     let r = if target > 0.0 {
                         (now - target).abs() / target
@@ -642,7 +692,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         0.0
                     };
                     worst = worst.max(r);
-                    let mut p3n = t3.mean();
+                    let mut p3n = p_rr;
                     let g = if m_rr >= 1.0 {
                         1.0
                     } else {
@@ -651,7 +701,7 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         match surface_root(&fa, &fb, target) {
                             Some(m) => m,
                             None => {
-                                p3n = surface_pivot(&frame.to_sym3(), &t3, m_rr, p3n);
+                                p3n = surface_pivot(&frame.to_sym3(), &t3, m_rr, p3n, target);
                                 m_rr
                             }
                         }
@@ -786,7 +836,7 @@ mod tests {
         let p3 = t.mean();
         let a = (f * p3).deviator();
         assert_eq!(surface_root(&a, &(t.deviator() - a), target), None);
-        let p = surface_pivot(&f, &t, m, p3);
+        let p = surface_pivot(&f, &t, m, p3, m * dev_norm(&t));
         assert!(
             (p - p3).abs() <= p3.abs(),
             "pivot {p} against the trial mean {p3}"
@@ -794,7 +844,7 @@ mod tests {
         let mapped = f * p + (t - f * p) * m;
         assert!((dev_norm(&mapped) - target).abs() < 1e-12 * target);
         // The other root, taken when it is the nearer one.
-        let q = surface_pivot(&f, &t, m, 14.0);
+        let q = surface_pivot(&f, &t, m, 14.0, m * dev_norm(&t));
         assert!((q - 14.666_666_666_666_666).abs() < 1e-9, "{q}");
         let mapped = f * q + (t - f * q) * m;
         assert!((dev_norm(&mapped) - target).abs() < 1e-12 * target);

@@ -10,6 +10,7 @@
 //!   `M = sigma_y(eps_p_{n+1}) / sigma_int^tr` that scales the deviator.
 
 pub mod hardening;
+pub mod plane_stress;
 pub mod tabulated;
 pub mod von_mises;
 

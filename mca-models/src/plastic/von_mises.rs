@@ -14,6 +14,7 @@
 //! stress is untouched (plastic incompressibility), so a hydrostatic trial never yields.
 
 use super::hardening::{AnyHardening, Hardening};
+use super::plane_stress::plane_stress_return;
 use mca_core::error::{Error, Result};
 use mca_core::material::IsotropicElastic;
 use mca_core::math::{Dim, Real, SymTensor};
@@ -134,6 +135,24 @@ impl<D: Dim, H: Hardening> ResponseFunction<D> for VonMisesWilkins<H> {
     #[inline]
     fn return_factor(&self, id: u16, trial: &D::Sym, state: &mut PlasticState, _dt: Real) -> Real {
         self.radial_return(id, trial.von_mises(), state)
+    }
+
+    const PLANE_STRESS: bool = true;
+
+    /// The plane-stress return of `trial` ([`plane_stress_return`]): factor and pivot of
+    /// the in-plane stress that keep `sigma_zz = 0`.
+    #[inline]
+    fn plane_stress_return(
+        &self,
+        id: u16,
+        trial: &D::Sym,
+        state: &mut PlasticState,
+        _dt: Real,
+    ) -> (Real, Real) {
+        let m = &self.materials[id as usize];
+        let r = plane_stress_return(&m.elastic, &m.hardening, &trial.to_sym3(), state.eps_p);
+        state.eps_p += r.plastic_strain;
+        (r.factor, r.pivot)
     }
 
     #[inline]

@@ -282,8 +282,8 @@ fn check_scaling<D: Setup>(case: &Case, mode: StressMode) -> TestResult {
 }
 
 invariant!(rotation, check_rotation, 8);
-// Plane-stress plasticity is not implemented (formulation 6.5).
 invariant!(plastic_rotation, check_plastic_rotation, 6;
     three_d: D3 ThreeD,
-    plane_strain: D2 PlaneStrain);
+    plane_strain: D2 PlaneStrain,
+    plane_stress: D2 PlaneStress);
 invariant!(scaling, check_scaling, 8);
