@@ -21,6 +21,9 @@ pub enum Kind {
     /// The seed paper's elastic-plastic loading-unloading test (3D FCC).
     #[value(name = "plastic-tension-3d")]
     PlasticTension3d,
+    /// A 2D hexagonal plate with a hole pulled past first yield (plane stress plasticity).
+    #[value(name = "plastic-hole-2d")]
+    PlasticHole2d,
 }
 
 impl Kind {
@@ -31,6 +34,7 @@ impl Kind {
             Kind::Tension2d => include_str!("../../examples/tension-2d-hex.toml"),
             Kind::Shear2d => include_str!("../../examples/shear-2d-hex.toml"),
             Kind::PlasticTension3d => include_str!("../../examples/seed-plastic-3d-fcc.toml"),
+            Kind::PlasticHole2d => include_str!("../../examples/plastic-hole-2d-hex.toml"),
         }
     }
 
@@ -41,6 +45,7 @@ impl Kind {
             Kind::Tension2d => "tension-2d.toml",
             Kind::Shear2d => "shear-2d.toml",
             Kind::PlasticTension3d => "plastic-tension-3d.toml",
+            Kind::PlasticHole2d => "plastic-hole-2d.toml",
         }
     }
 }
