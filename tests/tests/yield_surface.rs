@@ -147,6 +147,34 @@ fn model(young: f64, sy: f64, h: f64) -> Model {
     .unwrap()
 }
 
+/// A 6 x 8 mm hexagonal plate (spacing 1 mm) in `mode`, its top moved by about five
+/// yield strains over the run in the direction `theta` of the x-y plane (tension,
+/// compression, shear and mixes): it yields, and no automaton leaves the surface.
+fn hex_plate_stays_on_the_surface(
+    mode: StressMode,
+    sy: f64,
+    h: f64,
+    theta: f64,
+) -> Result<(), TestCaseError> {
+    let v = 6.0 * sy / 100e6;
+    let (vy, vx) = (v * theta.cos(), v * theta.sin());
+    let hex = Hexagonal::new(1e-3, 1e-3).unwrap();
+    let p = SpecimenBuilder::<D2>::new(&hex, Shape::cuboid([0.0; 2].into(), [6e-3, 8e-3].into()))
+        .build()
+        .unwrap();
+    let (worst, eps_p) = worst_excess(&p, model(70e9, sy, h), mode, vy, vx, 400);
+    eprintln!(
+        "{}: worst excess {worst:.3e}, max eps_p {eps_p:.2e}",
+        mode.name()
+    );
+    prop_assert!(eps_p > 0.0, "the specimen did not yield");
+    prop_assert!(
+        worst <= tol(),
+        "sigma_vm exceeds sigma_y by {worst:e} (relative)"
+    );
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
 
@@ -169,18 +197,7 @@ proptest! {
     fn equivalent_stress_stays_on_or_inside_the_yield_surface_plane_strain(
         sy in 50e6..200e6f64, h in 0.0..20e9f64, theta in 0.0..std::f64::consts::TAU,
     ) {
-        // Top velocity: about five yield strains over the run, in a random direction of
-        // the x-y plane (tension, compression, shear and mixes).
-        let v = 6.0 * sy / 100e6;
-        let (vy, vx) = (v * theta.cos(), v * theta.sin());
-        let hex = Hexagonal::new(1e-3, 1e-3).unwrap();
-        let p = SpecimenBuilder::<D2>::new(&hex, Shape::cuboid([0.0; 2].into(), [6e-3, 8e-3].into()))
-            .build()
-            .unwrap();
-        let (worst, eps_p) = worst_excess(&p, model(70e9, sy, h), StressMode::PlaneStrain, vy, vx, 400);
-        eprintln!("pe: worst excess {worst:.3e}, max eps_p {eps_p:.2e}");
-        prop_assert!(eps_p > 0.0, "the specimen did not yield");
-        prop_assert!(worst <= tol(), "sigma_vm exceeds sigma_y by {worst:e} (relative)");
+        hex_plate_stays_on_the_surface(StressMode::PlaneStrain, sy, h, theta)?;
     }
 
     /// Plane stress (formulation 6.5): the plane-stress return keeps `sigma_zz = 0`, and
@@ -191,16 +208,7 @@ proptest! {
     fn equivalent_stress_stays_on_or_inside_the_yield_surface_plane_stress(
         sy in 50e6..200e6f64, h in 0.0..20e9f64, theta in 0.0..std::f64::consts::TAU,
     ) {
-        let v = 6.0 * sy / 100e6;
-        let (vy, vx) = (v * theta.cos(), v * theta.sin());
-        let hex = Hexagonal::new(1e-3, 1e-3).unwrap();
-        let p = SpecimenBuilder::<D2>::new(&hex, Shape::cuboid([0.0; 2].into(), [6e-3, 8e-3].into()))
-            .build()
-            .unwrap();
-        let (worst, eps_p) = worst_excess(&p, model(70e9, sy, h), StressMode::PlaneStress, vy, vx, 400);
-        eprintln!("ps: worst excess {worst:.3e}, max eps_p {eps_p:.2e}");
-        prop_assert!(eps_p > 0.0, "the specimen did not yield");
-        prop_assert!(worst <= tol(), "sigma_vm exceeds sigma_y by {worst:e} (relative)");
+        hex_plate_stays_on_the_surface(StressMode::PlaneStress, sy, h, theta)?;
     }
 }
 
