@@ -155,25 +155,42 @@ pub fn cases(quick: bool) -> Vec<Case> {
     });
     // Plane stress (formulation 6.5): the plane-stress return keeps sigma_zz = 0, so
     // uniaxial tension, shear and the cycle have the 3D analytic values.
-    for (name, load, mat, size) in [
+    // The square lattice's tension too: its faces have no oblique pairs.
+    let plastic_ps = [
         (
             "plastic-tension-hex-ps",
+            "hex",
             PathLoad::Tension,
             ALUMINIUM,
             small2,
         ),
         (
             "plastic-shear-hex-ps",
+            "hex",
             PathLoad::Shear,
             SHEAR,
             [small2[0], small2[0], 1],
         ),
-        ("plastic-cycle-hex-ps", PathLoad::Cycle, ALUMINIUM, small2),
-    ] {
+        (
+            "plastic-cycle-hex-ps",
+            "hex",
+            PathLoad::Cycle,
+            ALUMINIUM,
+            small2,
+        ),
+        (
+            "plastic-tension-square-ps",
+            "square",
+            PathLoad::Tension,
+            ALUMINIUM,
+            small2,
+        ),
+    ];
+    for (name, lattice, load, mat, size) in plastic_ps {
         v.push(Case {
             name,
             dim: 2,
-            lattice: "hex",
+            lattice,
             size,
             mat,
             load,
