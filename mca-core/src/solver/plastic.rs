@@ -350,19 +350,17 @@ fn surface_root(a: &Sym3, b: &Sym3, t: Real) -> Option<Real> {
 /// the quadratic has no root, so returns near the yield surface are unchanged (every
 /// number of `mca verify` is).
 ///
-/// `target` is the returned deviator's magnitude: `m |dev t|` for the radial return (the
-/// roots above); in plane stress, that of the in-plane map (the roots of the quadratic
-/// `|p (1 - m) dev F + m dev t| = target` in `p`).
+/// `target` is the returned deviator's magnitude when it is not the radial return's own
+/// `m |dev t|` (`None`, the roots above): in plane stress, that of the material's
+/// in-plane map, with the roots of the quadratic `|p (1 - m) dev F + m dev t| = target`
+/// in `p`.
 #[inline]
-fn surface_pivot(f: &Sym3, t: &Sym3, m: Real, p3: Real, target: Real) -> Real {
+fn surface_pivot(f: &Sym3, t: &Sym3, m: Real, p3: Real, target: Option<Real>) -> Real {
     let (u, v) = (f.deviator(), t.deviator());
     let uu = u.ddot(&u);
-    let radial = target == m * dev_norm(t);
     let p = if !(uu > 0.0 && m < 1.0) {
         0.0
-    } else if radial {
-        -2.0 * m * u.ddot(&v) / ((1.0 - m) * uu)
-    } else {
+    } else if let Some(target) = target {
         let (a, b) = ((1.0 - m) * (1.0 - m) * uu, 2.0 * (1.0 - m) * m * u.ddot(&v));
         let c = m * m * v.ddot(&v) - target * target;
         let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
@@ -372,6 +370,8 @@ fn surface_pivot(f: &Sym3, t: &Sym3, m: Real, p3: Real, target: Real) -> Real {
         } else {
             r2
         }
+    } else {
+        -2.0 * m * u.ddot(&v) / ((1.0 - m) * uu)
     };
     if p.is_finite() && (p - p3).abs() < p3.abs() {
         p
@@ -561,10 +561,15 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
         // In plane stress the pivot is that of the return of their trial (from a copy of
         // their state: their owners advance the state).
         for a in owned..au.len() {
-            let m = au.return_factor[a];
-            let mut st = au.state[a];
-            let (_, p3) = material_return(response, ps, au.material[a], &au.stress[a], &mut st, dt);
-            w.next[a] = (m, p3);
+            let p3 = if ps {
+                let mut st = au.state[a];
+                response
+                    .plane_stress_return(au.material[a], &au.stress[a], &mut st, dt)
+                    .1
+            } else {
+                au.stress[a].mean()
+            };
+            w.next[a] = (au.return_factor[a], p3);
             if any {
                 au.return_factor[a] = 1.0;
             }
@@ -701,7 +706,8 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                         match surface_root(&fa, &fb, target) {
                             Some(m) => m,
                             None => {
-                                p3n = surface_pivot(&frame.to_sym3(), &t3, m_rr, p3n, target);
+                                let plane = ps.then_some(target);
+                                p3n = surface_pivot(&frame.to_sym3(), &t3, m_rr, p3n, plane);
                                 m_rr
                             }
                         }
@@ -836,7 +842,7 @@ mod tests {
         let p3 = t.mean();
         let a = (f * p3).deviator();
         assert_eq!(surface_root(&a, &(t.deviator() - a), target), None);
-        let p = surface_pivot(&f, &t, m, p3, m * dev_norm(&t));
+        let p = surface_pivot(&f, &t, m, p3, None);
         assert!(
             (p - p3).abs() <= p3.abs(),
             "pivot {p} against the trial mean {p3}"
@@ -844,7 +850,7 @@ mod tests {
         let mapped = f * p + (t - f * p) * m;
         assert!((dev_norm(&mapped) - target).abs() < 1e-12 * target);
         // The other root, taken when it is the nearer one.
-        let q = surface_pivot(&f, &t, m, 14.0, m * dev_norm(&t));
+        let q = surface_pivot(&f, &t, m, 14.0, None);
         assert!((q - 14.666_666_666_666_666).abs() < 1e-9, "{q}");
         let mapped = f * q + (t - f * q) * m;
         assert!((dev_norm(&mapped) - target).abs() < 1e-12 * target);

@@ -74,10 +74,12 @@ pub fn plane_stress_return<H: Hardening + ?Sized>(
     let (mut g_lo, mut g_hi) = (g(lo), g(hi));
     let tol = RETURN_TOL * h.initial();
     let mut dg = hi;
-    // Regula falsi with the Illinois halving: bracketed, superlinear, no slope needed.
+    // Regula falsi with the kept end's value halved (Illinois): bracketed, superlinear,
+    // no slope needed. The halved values only steer the secant; the stopping test reads
+    // `g` of the new iterate.
+    let mut done = g_hi.abs() <= tol;
     for _ in 0..RETURN_MAX_ITER {
-        if g_hi.abs() <= tol {
-            dg = hi;
+        if done {
             break;
         }
         dg = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
@@ -85,9 +87,7 @@ pub fn plane_stress_return<H: Hardening + ?Sized>(
             dg = 0.5 * (lo + hi);
         }
         let gd = g(dg);
-        if gd.abs() <= tol {
-            break;
-        }
+        done = gd.abs() <= tol;
         if gd > 0.0 {
             lo = dg;
             g_lo = gd;
@@ -97,7 +97,6 @@ pub fn plane_stress_return<H: Hardening + ?Sized>(
             g_hi = gd;
             g_lo *= 0.5;
         }
-        dg = 0.5 * (lo + hi);
     }
     let m = 1.0 / (1.0 + two_g * dg);
     let mq = 1.0 / (1.0 + a * dg);
