@@ -363,11 +363,9 @@ impl Case {
             .cloned()
             .filter(|p| p.0 > 0.1 * eps_y && p.0 < 0.7 * eps_y)
             .collect();
-        let hardening: Vec<_> = load
-            .iter()
-            .cloned()
-            .filter(|p| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain)
-            .collect();
+        // The hardening window of every post-yield fit: half to 0.95 of the peak strain.
+        let flowing = |p: &(f64, f64)| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain;
+        let hardening: Vec<_> = load.iter().copied().filter(flowing).collect();
         let peak = load[k_peak];
         let unl: Vec<_> = unload
             .iter()
@@ -386,11 +384,7 @@ impl Case {
         // von Mises stress of the core's stress state, whatever lateral stress the
         // specimen's free faces leave in it.
         let vm_slope = lateral.map(|lat| {
-            let window: Vec<_> = lat[..=k_peak]
-                .iter()
-                .copied()
-                .filter(|p| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain)
-                .collect();
+            let window: Vec<_> = lat[..=k_peak].iter().copied().filter(flowing).collect();
             fit(&window).0
         });
         let (e3, b3) = fit(&unl);
@@ -414,7 +408,7 @@ impl Case {
             let reference: Vec<_> = plane_strain_uniaxial_path(el, h, peak_strain, 4000)
                 .into_iter()
                 .map(|p| (p.strain, p.sigma))
-                .filter(|p| p.0 > 0.5 * peak_strain && p.0 < 0.95 * peak_strain)
+                .filter(flowing)
                 .collect();
             (
                 e_mod / (1.0 - NU * NU),

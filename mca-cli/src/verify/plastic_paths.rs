@@ -111,9 +111,9 @@ impl Case {
         figures: &mut Vec<Figure>,
     ) -> Result<Vec<CaseResult>> {
         let m = self.mat;
-        let three_d = self.uniaxial_stress();
+        let uniaxial = self.uniaxial_stress();
         // Plane strain has no closed form after yield; its loop is reported only.
-        let (e, et) = if three_d {
+        let (e, et) = if uniaxial {
             (m.young, m.tangent_modulus())
         } else {
             (m.young / (1.0 - NU * NU), f64::NAN)
@@ -126,7 +126,7 @@ impl Case {
         let eps_min = reverse[k_min].0;
         // The analytic stress at the gauge's own peak strain (the gauge stretches a
         // little more than the nominal peak); plane strain: the measured peak.
-        let sigma_peak = if three_d {
+        let sigma_peak = if uniaxial {
             m.yield_stress + et * (eps_peak - m.yield_stress / e)
         } else {
             sig_peak
@@ -158,7 +158,7 @@ impl Case {
         });
         let reverse_yield = e1 * (b2 - b1) / (e1 - e2) + b1;
         let mut analytic = vec![(0.0, 0.0)];
-        if three_d {
+        if uniaxial {
             let eps_y = m.yield_stress / e;
             analytic.extend([
                 (eps_y, m.yield_stress),
@@ -183,11 +183,11 @@ impl Case {
             "reverse_yield_stress",
             -sigma_peak,
             reverse_yield,
-            three_d.then_some(0.03),
+            uniaxial.then_some(0.03),
             automata,
             wall,
         )];
-        if three_d {
+        if uniaxial {
             out.push(self.result(
                 "reverse_tangent_modulus",
                 et,
