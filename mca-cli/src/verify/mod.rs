@@ -14,6 +14,7 @@ mod figure;
 mod fracture;
 mod hole;
 mod plastic;
+mod plastic_flow;
 mod plastic_paths;
 mod static_cases;
 mod wave;

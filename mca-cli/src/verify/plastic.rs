@@ -20,6 +20,8 @@ use mca_core::switching::Never;
 use mca_models::plastic::point::plane_strain_uniaxial_path;
 use mca_models::plastic::LinearHardening;
 
+pub use super::plastic_flow::Flow;
+
 /// Poisson's ratio of the cases.
 pub(super) const NU: f64 = 0.3;
 const D: f64 = 1e-3;
@@ -37,6 +39,8 @@ pub struct Mat {
     pub slope_kind: &'static str,
     /// Peak strain of the loading, 1.
     pub peak: f64,
+    /// The hardening curve: [`Flow::Linear`] uses `slope` and `slope_kind`.
+    pub flow: Flow,
 }
 
 /// Formulation 12's aluminium.
@@ -46,6 +50,7 @@ const ALUMINIUM: Mat = Mat {
     slope: 10e9,
     slope_kind: "plastic",
     peak: 0.01,
+    flow: Flow::Linear,
 };
 
 /// Formulation 12's aluminium driven in pure shear to three times the shear yield
@@ -56,6 +61,19 @@ const SHEAR: Mat = Mat {
     ..ALUMINIUM
 };
 
+/// Formulation 12's aluminium with Ludwik hardening `sigma_y0 + k eps_p^n` (k = 500
+/// MPa, n = 0.4: 270 MPa at 1 % strain, an infinite slope at first yield).
+const LUDWIK: Mat = Mat {
+    flow: Flow::Ludwik { k: 500e6, n: 0.4 },
+    ..ALUMINIUM
+};
+
+/// Formulation 12's aluminium without hardening.
+const PERFECT: Mat = Mat {
+    flow: Flow::Perfect,
+    ..ALUMINIUM
+};
+
 /// The seed paper's test material (its `E_h` convention).
 pub const SEED: Mat = Mat {
     young: 68.95e9,
@@ -63,6 +81,7 @@ pub const SEED: Mat = Mat {
     slope: 10e9,
     slope_kind: "seed-eh",
     peak: 10.0 * 2e6 / 68.95e9,
+    flow: Flow::Linear,
 };
 
 impl Mat {
@@ -84,7 +103,23 @@ impl Mat {
 
     /// The analytic uniaxial stress at the peak strain, Pa.
     pub fn peak_stress(&self) -> f64 {
-        self.yield_stress + self.tangent_modulus() * (self.peak - self.yield_stress / self.young)
+        match self.flow {
+            Flow::Linear => {
+                self.yield_stress
+                    + self.tangent_modulus() * (self.peak - self.yield_stress / self.young)
+            }
+            flow => flow.uniaxial_stress(self.young, self.yield_stress, self.peak),
+        }
+    }
+
+    /// The scene's `hardening` table.
+    fn hardening_table(&self) -> String {
+        self.flow.scene_table().unwrap_or_else(|| {
+            format!(
+                "{{ kind = \"linear\", slope = {:e}, slope_kind = \"{}\" }}",
+                self.slope, self.slope_kind
+            )
+        })
     }
 }
 
@@ -198,6 +233,33 @@ pub fn cases(quick: bool) -> Vec<Case> {
             plane_stress: true,
         });
     }
+    // Plane strain on the square lattice, against the continuum material point.
+    v.push(Case {
+        name: "plastic-tension-square-pe",
+        dim: 2,
+        lattice: "square",
+        size: small2,
+        mat: ALUMINIUM,
+        load: PathLoad::Tension,
+        surface: false,
+        plane_stress: false,
+    });
+    // Non-linear curves, checked point by point along the flow branch.
+    for (name, mat) in [
+        ("plastic-ludwik-hex-ps", LUDWIK),
+        ("plastic-perfect-hex-ps", PERFECT),
+    ] {
+        v.push(Case {
+            name,
+            dim: 2,
+            lattice: "hex",
+            size: small2,
+            mat,
+            load: PathLoad::Tension,
+            surface: false,
+            plane_stress: true,
+        });
+    }
     // The 3D cases need 12 automata across to meet the 2 % tolerances (at 8x16x8 the
     // yield stress is 2.7-2.8 % high: the core is two automata from the free faces,
     // and the error falls with width); they run in the full suite.
@@ -212,6 +274,23 @@ pub fn cases(quick: bool) -> Vec<Case> {
             surface: false,
             plane_stress: false,
         });
+        // The other 3D lattices, and a non-linear curve in 3D.
+        for (name, lattice, mat) in [
+            ("plastic-tension-hcp", "hcp", ALUMINIUM),
+            ("plastic-tension-sc", "sc", ALUMINIUM),
+            ("plastic-ludwik-fcc", "fcc", LUDWIK),
+        ] {
+            v.push(Case {
+                name,
+                dim: 3,
+                lattice,
+                size: [12, 24, 12],
+                mat,
+                load: PathLoad::Tension,
+                surface: false,
+                plane_stress: false,
+            });
+        }
         v.push(Case {
             name: "seed-plastic-fcc",
             dim: 3,
@@ -342,6 +421,9 @@ impl Case {
             _ => curve(&run_case::<D3>(&scene)?, shear),
         };
         let wall = start.elapsed().as_secs_f64();
+        if m.flow != Flow::Linear {
+            return self.flow_results(&curve, lateral.as_ref(), automata, wall, figures);
+        }
         match self.load {
             PathLoad::Tension => {}
             PathLoad::Shear => return self.shear_results(&curve, automata, wall, figures),
@@ -564,7 +646,7 @@ fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) 
         "[scene]\nname = \"{}\"\ndimension = {dim}\n{mode}\n\
          [[material]]\nname = \"al\"\nyoung = {:e}\npoisson = {NU}\ndensity = 2700.0\n\
          yield_stress = {:e}\n\
-         hardening = {{ kind = \"linear\", slope = {:e}, slope_kind = \"{}\" }}\n\n\
+         hardening = {}\n\n\
          [lattice]\nkind = \"{}\"\nspacing = {D:e}\n\n\
          [specimen]\nshape = {{ type = \"box\", lo = [{}], hi = [{}] }}\n\
          surface_correction = {}\n\n\
@@ -572,8 +654,7 @@ fn path_scene(case: &Case, ends: &[(&str, &str, usize, String)], duration: f64) 
         case.name,
         m.young,
         m.yield_stress,
-        m.slope,
-        m.slope_kind,
+        m.hardening_table(),
         case.lattice,
         vec!["0.0"; dim].join(", "),
         vec_s(&ext),

@@ -23,7 +23,7 @@ impl Case {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn result(
+    pub(super) fn result(
         &self,
         quantity: &str,
         expected: f64,
