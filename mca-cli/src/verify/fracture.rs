@@ -134,6 +134,26 @@ pub fn cases(quick: bool) -> Vec<Case> {
             criterion: Criterion::DruckerPrager,
             compression: true,
         });
+        for (name, criterion) in [
+            (
+                "fracture-compression-mctensor-fcc",
+                Criterion::MohrCoulombTensor,
+            ),
+            (
+                "fracture-compression-mcface-fcc",
+                Criterion::MohrCoulombFace,
+            ),
+        ] {
+            v.push(Case {
+                name,
+                dim: 3,
+                lattice: "fcc",
+                orientation: &[],
+                size: [8, 24, 8],
+                criterion,
+                compression: true,
+            });
+        }
         v.push(Case {
             name: "fracture-tension-maxnormal-fcc",
             dim: 3,
@@ -221,9 +241,16 @@ impl Case {
                 }
             }
             Criterion::MohrCoulombFace => {
-                // The weakest face of the lattice: normals at 0 and +-60 deg.
+                // The weakest face of the lattice: normals at 0 and +-60 deg from the
+                // load axis (hexagonal at 30 deg), at 45 and 90 deg (FCC on its cube
+                // axes: the <110> bonds).
                 let mc = MohrCoulomb::new(COHESION, PHI, None, mc_plane(Some("face"))?)?;
-                [0.0, 60.0]
+                let faces: &[f64] = if self.dim == 3 {
+                    &[45.0, 90.0]
+                } else {
+                    &[0.0, 60.0]
+                };
+                faces
                     .iter()
                     .map(|t: &f64| mc.face_strength(t.to_radians(), self.compression))
                     .fold(f64::INFINITY, f64::min)
@@ -432,12 +459,22 @@ impl Case {
         // normal stress: first break -3.7 %, first gauge break -7.8 %), so the gauge
         // break measures propagation and is reported only. In compression the first
         // breaks do not part the bar and the gauge breaks at its own stress.
-        let gauge_tol = if self.compression { Some(0.05) } else { None };
+        //
+        // The face criterion on FCC breaks at its free faces first: interior pairs carry
+        // the continuum tractions (at a gauge stress of 332.5 MPa the core's 45 deg
+        // pairs had sigma_n = -167.8 MPa and |tau| = 165.2 MPa against -166.3 and
+        // 166.3), so they would hold to 477 MPa, but the pairs of the outer layer, whose
+        // automata miss neighbours, reach the criterion at 395 MPa (0.83 of it; 444 MPa
+        // with `surface_correction`), and their cracks run into the gauge. Both breaks
+        // measure that surface layer and are reported only.
+        let surface_first = self.dim == 3 && matches!(self.criterion, Criterion::MohrCoulombFace);
+        let first_tol = (!surface_first).then_some(0.05);
+        let gauge_tol = if self.compression { first_tol } else { None };
         let mut res = vec![
             result("peak_stress", out.peak, peak_tol),
             result("peak_end_stress", out.peak_end, None),
             result("peak_gauge_stress", out.peak_gauge, None),
-            result("first_break_stress", out.first_any, Some(0.05)),
+            result("first_break_stress", out.first_any, first_tol),
             result("gauge_break_stress", out.first_core, gauge_tol),
         ];
         // Reported: 1 on a uniform section.
