@@ -74,7 +74,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
     for (lat, tol) in [
         ("fcc", [e_tol, nu_tol]),
         ("hcp", [e_tol, nu_tol]),
-        ("sc", [None, None]),
+        ("sc", [e_tol, nu_tol]),
     ] {
         v.push(Case {
             name: format!("tension-{lat}"),
@@ -136,7 +136,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             lattice: "square",
             load: Load::Uniaxial(1.0),
             size: s2,
-            tol: [None, None],
+            tol: [e_tol, nu_tol],
             nu: NU,
             surface: false,
         });
@@ -151,6 +151,9 @@ pub fn cases(quick: bool) -> Vec<Case> {
             nu: NU,
             surface: false,
         });
+        for load in [Load::PureShear, Load::Hydrostatic] {
+            v.push(Case::cell(load, 2, Some(mode), "square", c2));
+        }
         v.push(Case {
             name: format!("hydrostatic-hex-{short}"),
             dim: 2,
@@ -185,6 +188,12 @@ pub fn cases(quick: bool) -> Vec<Case> {
         nu: NU,
         surface: false,
     });
+    // The other 3D lattices in shear and hydrostatic compression.
+    for lattice in ["sc", "hcp"] {
+        for load in [Load::PureShear, Load::Hydrostatic] {
+            v.push(Case::cell(load, 3, None, lattice, c3));
+        }
+    }
     v.extend(poisson_sweep(quick, [s3, s2, c3, c2], [e_tol, nu_tol]));
     v.push(Case {
         name: "bimaterial-fcc".into(),
@@ -223,7 +232,7 @@ const SWEEP_NU: [f64; 2] = [-0.3, 0.45];
 /// The elastic constants at the Poisson's ratios of [`SWEEP_NU`]
 /// (`<load>-<lattice>-nu<nu>`), with the tolerances of the aluminium cases of the same
 /// load and lattice (`tol`: uniaxial E and nu).
-/// - Quick: uniaxial tension of SC (reported, as `tension-sc`), hexagonal plane strain
+/// - Quick: uniaxial tension of SC (checked, as `tension-sc`), hexagonal plane strain
 ///   and plane stress, and FCC, reported only (at 8 automata across, the compliant layer
 ///   of its free faces puts E off by 1.6e-2 at nu = 0.45 and nu by 2.8e-2 at nu = -0.3,
 ///   errors that halve at 16 across, as `convergence-fcc-w*` shows at nu = 0.3). Pure
@@ -268,7 +277,7 @@ fn poisson_sweep(
         let (shear_tol, bulk_tol) = ([Some(0.02), None], [Some(0.01), None]);
         let (pe, ps) = (Some("plane-strain"), Some("plane-stress"));
         if quick {
-            push(tension, "sc", None, [None, None]);
+            push(tension, "sc", None, tol);
             push(tension, "fcc", None, [None, None]);
             push(tension, "hex", pe, tol);
             push(tension, "hex", ps, tol);
@@ -302,6 +311,37 @@ fn ramp(u: f64, t: f64) -> String {
 }
 
 impl Case {
+    /// Pure shear or hydrostatic compression of the aluminium (`<load>-<lattice>[-pe|-ps]`)
+    /// with the FCC and hexagonal cases' tolerances: G within 2e-2, K within 1e-2.
+    fn cell(
+        load: Load,
+        dim: u8,
+        mode: Option<&'static str>,
+        lattice: &'static str,
+        size: [usize; 3],
+    ) -> Case {
+        let (kind, tol) = match load {
+            Load::PureShear => ("shear", Some(0.02)),
+            _ => ("hydrostatic", Some(0.01)),
+        };
+        let short = match mode {
+            Some("plane-strain") => "-pe",
+            Some(_) => "-ps",
+            None => "",
+        };
+        Case {
+            name: format!("{kind}-{lattice}{short}"),
+            dim,
+            mode,
+            lattice,
+            load,
+            size,
+            tol: [tol, None],
+            nu: NU,
+            surface: false,
+        }
+    }
+
     /// Uniaxial tension of an FCC block of `w x 2w x w` automaton sizes, report-only.
     pub fn tension_fcc(name: &str, w: usize) -> Case {
         Case {
