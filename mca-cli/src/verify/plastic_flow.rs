@@ -4,6 +4,7 @@
 //! The check is pointwise, so it needs no straight-line fit and holds for any curve.
 
 use super::plastic::{Case, Curve};
+use super::plastic_paths::argmax;
 use super::{CaseResult, Figure};
 use anyhow::{bail, Result};
 
@@ -78,11 +79,7 @@ impl Case {
     ) -> Result<Vec<CaseResult>> {
         let m = self.mat;
         let (e, sy0) = (m.young, m.yield_stress);
-        let k_peak = curve
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
-            .map_or(0, |x| x.0);
+        let k_peak = argmax(curve, |p| p.0);
         let (eps_peak, sig_peak) = curve[k_peak];
         let flowing = |p: &&(f64, f64)| p.0 >= 1.5 * sy0 / e;
         // The point of the loading branch farthest off the curve: (measured, expected).

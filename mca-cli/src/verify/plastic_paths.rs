@@ -221,7 +221,7 @@ fn window(curve: &[(f64, f64)], lo: f64, hi: f64) -> Curve {
 }
 
 /// Index of the largest `key`.
-fn argmax(curve: &[(f64, f64)], key: impl Fn(&(f64, f64)) -> f64) -> usize {
+pub(super) fn argmax(curve: &[(f64, f64)], key: impl Fn(&(f64, f64)) -> f64) -> usize {
     curve
         .iter()
         .enumerate()
