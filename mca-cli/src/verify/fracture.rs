@@ -155,6 +155,15 @@ pub fn cases(quick: bool) -> Vec<Case> {
             });
         }
         v.push(Case {
+            name: "fracture-tension-dp-fcc",
+            dim: 3,
+            lattice: "fcc",
+            orientation: &[],
+            size: [8, 16, 8],
+            criterion: Criterion::DruckerPrager,
+            compression: false,
+        });
+        v.push(Case {
             name: "fracture-tension-maxnormal-fcc",
             dim: 3,
             lattice: "fcc",
