@@ -249,11 +249,7 @@ fn poisson_sweep(
     let mut v = Vec::new();
     for nu in SWEEP_NU {
         let mut push = |load: Load, lattice: &'static str, mode: Option<&'static str>, tol| {
-            let short = match mode {
-                Some("plane-strain") => "-pe",
-                Some(_) => "-ps",
-                None => "",
-            };
+            let short = super::mode_suffix(mode);
             let dim = if mode.is_some() { 2 } else { 3 };
             let (kind, size) = match load {
                 Load::PureShear => ("shear", [c3, c2]),
@@ -324,11 +320,7 @@ impl Case {
             Load::PureShear => ("shear", Some(0.02)),
             _ => ("hydrostatic", Some(0.01)),
         };
-        let short = match mode {
-            Some("plane-strain") => "-pe",
-            Some(_) => "-ps",
-            None => "",
-        };
+        let short = super::mode_suffix(mode);
         Case {
             name: format!("{kind}-{lattice}{short}"),
             dim,

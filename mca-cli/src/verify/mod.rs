@@ -94,6 +94,15 @@ impl CaseResult {
 
 /// The `dimension` of a case's results: `3d` without a 2D stress mode, else
 /// `2d-plane-strain` or `2d-plane-stress`.
+/// The case-name suffix of a 2D stress mode: `-pe`, `-ps`, or none in 3D (`None`).
+fn mode_suffix(mode: Option<&str>) -> &'static str {
+    match mode {
+        Some("plane-strain") => "-pe",
+        Some(_) => "-ps",
+        None => "",
+    }
+}
+
 fn dimension_name(mode: Option<&str>) -> String {
     match mode {
         None => "3d".into(),

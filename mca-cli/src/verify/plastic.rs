@@ -63,13 +63,13 @@ const SHEAR: Mat = Mat {
 
 /// Formulation 12's aluminium with Ludwik hardening `sigma_y0 + k eps_p^n` (k = 500
 /// MPa, n = 0.4: 270 MPa at 1 % strain, an infinite slope at first yield).
-const LUDWIK: Mat = Mat {
+pub(super) const LUDWIK: Mat = Mat {
     flow: Flow::Ludwik { k: 500e6, n: 0.4 },
     ..ALUMINIUM
 };
 
 /// Formulation 12's aluminium without hardening.
-const PERFECT: Mat = Mat {
+pub(super) const PERFECT: Mat = Mat {
     flow: Flow::Perfect,
     ..ALUMINIUM
 };
@@ -108,7 +108,7 @@ impl Mat {
                 self.yield_stress
                     + self.tangent_modulus() * (self.peak - self.yield_stress / self.young)
             }
-            flow => flow.uniaxial_stress(self.young, self.yield_stress, self.peak),
+            _ => self.uniaxial_stress(self.peak),
         }
     }
 

@@ -3,7 +3,7 @@
 //! branch lies on the curve, `sigma = sigma_y(eps_p)` with `eps_p = eps - sigma / E`.
 //! The check is pointwise, so it needs no straight-line fit and holds for any curve.
 
-use super::plastic::{Case, Curve};
+use super::plastic::{Case, Curve, Mat};
 use super::plastic_paths::argmax;
 use super::{CaseResult, Figure};
 use anyhow::{bail, Result};
@@ -34,26 +34,31 @@ impl Flow {
             Flow::Perfect => Some("{ kind = \"perfect\" }".into()),
         }
     }
+}
 
-    /// `sigma_y(eps_p)` of a non-linear curve from the initial yield stress `sy0`, Pa.
-    pub fn yield_stress(&self, sy0: f64, eps_p: f64) -> f64 {
-        match *self {
-            Flow::Ludwik { k, n } => sy0 + k * eps_p.max(0.0).powf(n),
-            Flow::Perfect | Flow::Linear => sy0,
+impl Mat {
+    /// `sigma_y(eps_p)` of the material's curve, Pa.
+    pub fn flow_stress(&self, eps_p: f64) -> f64 {
+        let (sy0, eps_p) = (self.yield_stress, eps_p.max(0.0));
+        match self.flow {
+            Flow::Linear => sy0 + self.plastic_modulus() * eps_p,
+            Flow::Ludwik { k, n } => sy0 + k * eps_p.powf(n),
+            Flow::Perfect => sy0,
         }
     }
 
-    /// The uniaxial stress at total strain `eps` of a non-linear curve, Pa: `E eps`
-    /// below yield, else the root of `sigma = sigma_y(eps - sigma / E)` (bisection; the
-    /// right side falls as `sigma` grows, so the root is unique).
-    pub fn uniaxial_stress(&self, young: f64, sy0: f64, eps: f64) -> f64 {
+    /// The uniaxial stress at total strain `eps`, Pa: `E eps` below yield, else the
+    /// root of `sigma = sigma_y(eps - sigma / E)` (bisection; the right side falls as
+    /// `sigma` grows, so the root is unique).
+    pub fn uniaxial_stress(&self, eps: f64) -> f64 {
+        let (young, sy0) = (self.young, self.yield_stress);
         if young * eps <= sy0 {
             return young * eps;
         }
         let (mut lo, mut hi) = (sy0, young * eps);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
-            if mid < self.yield_stress(sy0, eps - mid / young) {
+            if mid < self.flow_stress(eps - mid / young) {
                 lo = mid;
             } else {
                 hi = mid;
@@ -87,7 +92,7 @@ impl Case {
             branch
                 .iter()
                 .filter(flowing)
-                .map(|&(eps, sig)| (sig, m.flow.yield_stress(sy0, eps - sig / e)))
+                .map(|&(eps, sig)| (sig, m.flow_stress(eps - sig / e)))
                 .max_by(|a, b| (a.0 / a.1 - 1.0).abs().total_cmp(&(b.0 / b.1 - 1.0).abs()))
         };
         let load = &curve[..=k_peak];
@@ -106,7 +111,7 @@ impl Case {
         let analytic = (0..=60)
             .map(|k| {
                 let eps = eps_peak * k as f64 / 60.0;
-                (eps, m.flow.uniaxial_stress(e, sy0, eps))
+                (eps, m.uniaxial_stress(eps))
             })
             .collect();
         figures.push(Figure {
@@ -144,19 +149,18 @@ impl Case {
 
 #[cfg(test)]
 mod tests {
-    use super::Flow;
+    use super::super::plastic::{LUDWIK, PERFECT};
 
     #[test]
     fn uniaxial_stress_lies_on_the_curve() {
-        let (e, sy0) = (70e9, 200e6);
-        let f = Flow::Ludwik { k: 500e6, n: 0.4 };
-        assert_eq!(f.uniaxial_stress(e, sy0, 1e-3), 70e6);
+        let (e, sy0) = (LUDWIK.young, LUDWIK.yield_stress);
+        assert_eq!(LUDWIK.uniaxial_stress(1e-3), 70e6);
         let eps = 0.01;
-        let s = f.uniaxial_stress(e, sy0, eps);
-        let on_curve = f.yield_stress(sy0, eps - s / e);
+        let s = LUDWIK.uniaxial_stress(eps);
+        let on_curve = LUDWIK.flow_stress(eps - s / e);
         assert!((s / on_curve - 1.0).abs() < 1e-12, "{s} against {on_curve}");
         // eps_p = 0.01 - 265.47e6 / 70e9 = 6.207e-3; 200 + 500 * 6.207e-3^0.4 = 265.47 MPa.
         assert!((s - 265.47e6).abs() < 0.05e6, "{s}");
-        assert!((Flow::Perfect.uniaxial_stress(e, sy0, eps) / sy0 - 1.0).abs() < 1e-12);
+        assert!((PERFECT.uniaxial_stress(eps) / sy0 - 1.0).abs() < 1e-12);
     }
 }

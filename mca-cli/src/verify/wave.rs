@@ -89,11 +89,7 @@ pub fn cases(_quick: bool) -> Vec<Case> {
                 Wave::P => "p",
                 Wave::S => "s",
             };
-            let suffix = match mode {
-                Some("plane-strain") => "-pe",
-                Some(_) => "-ps",
-                None => "",
-            };
+            let suffix = super::mode_suffix(mode);
             let turned = if orientation.is_empty() {
                 ""
             } else {
