@@ -557,9 +557,13 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
             return_sigma_zz(szz, &w.szz_trial, &w.next, |_, m| m < 1.0);
         }
         // Ghost copies keep their factors; their side pivots are their trial means.
-        // Without a yielding automaton no pair is re-split and they keep them as they are.
-        // In plane stress the pivot is that of the return of their trial (from a copy of
-        // their state: their owners advance the state).
+        // Without a yielding automaton no pair is re-split, nothing reads `next`, and
+        // they keep their values as they are. In plane stress the pivot is that of the
+        // return of their trial (from a copy of their state: their owners advance the
+        // state).
+        if !any {
+            return false;
+        }
         for a in owned..au.len() {
             let p3 = if ps {
                 let mut st = au.state[a];
@@ -570,11 +574,9 @@ impl<D: Dim, R: ResponseFunction<D>, S: SwitchingCriterion<D>> Solver<D, R, S> {
                 au.stress[a].mean()
             };
             w.next[a] = (au.return_factor[a], p3);
-            if any {
-                au.return_factor[a] = 1.0;
-            }
+            au.return_factor[a] = 1.0;
         }
-        any
+        true
     }
 
     /// Internal forces and torques of the automata with a pair re-split in this step
