@@ -8,6 +8,7 @@
 //! These types may only be used inside functions compiled with AVX2 enabled
 //! (`#[target_feature(enable = "avx2")]`), entered after the processor was checked.
 
+use crate::material::SplitConstants;
 use crate::math::Real;
 use std::arch::x86_64::*;
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -452,6 +453,24 @@ pub(super) fn pair_ends(ij: &[[u32; 2]], k0: usize) -> ([usize; W], [usize; W]) 
 pub(super) fn within(ends: [usize; W], n: usize) -> [usize; W] {
     debug_assert!(ends.iter().all(|&a| a < n), "pair ends beyond {n} automata");
     ends.map(|a| a.min(n - 1))
+}
+
+/// The split constants of the automata `ends`, each of the material `material[a]`: with
+/// `ONE` (a scene of a single material, `consts.len() == 1`) the one set, without a
+/// lookup per end. A scene of one material is the common case; without the lookups the
+/// normal update takes 0.71-0.73 of its time and an elastic step 0.94-0.97 (alternated
+/// steps of one process, 3D FCC, 1e3 to 1e6 automata; docs/performance.md).
+#[inline(always)]
+pub(super) fn end_constants<'a, const ONE: bool>(
+    consts: &'a [SplitConstants],
+    material: &[u16],
+    ends: [usize; W],
+) -> [&'a SplitConstants; W] {
+    if ONE {
+        [&consts[0]; W]
+    } else {
+        ends.map(|a| &consts[material[a] as usize])
+    }
 }
 
 /// Whether the processor has AVX2 (detected once, then cached by the standard library).

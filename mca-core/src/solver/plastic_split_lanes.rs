@@ -105,11 +105,12 @@ pub(super) fn run_2d(s: &Shared2, c: &mut Chunk2, work: &mut Real, wide: bool) -
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{four, four_mut, pair_ends, within, CoupleLane, Lane, Mask, F, W};
+    use super::super::lanes::{
+        end_constants, four, four_mut, pair_ends, within, CoupleLane, Lane, Mask, F, W,
+    };
     use super::super::plastic_split::SideLaws;
     use super::super::update::normal_increment;
     use super::{Chunk, Shared};
-    use crate::material::SplitConstants;
     use crate::math::Real;
     use crate::solver::pair_class::PairConstants;
     use std::array::from_fn;
@@ -129,16 +130,23 @@ mod avx2 {
         work: &mut Real,
     ) -> usize {
         let n = c.sigma.len() / W * W;
-        for g in (0..n).step_by(W) {
-            group::<P, A>(s, c, g, work);
+        if s.update.consts.len() == 1 {
+            for g in (0..n).step_by(W) {
+                group::<P, A, true>(s, c, g, work);
+            }
+        } else {
+            for g in (0..n).step_by(W) {
+                group::<P, A, false>(s, c, g, work);
+            }
         }
         n
     }
 
     /// The four pairs `g..g + 4` of the chunk, as the one-pair loop of
-    /// `Solver::resplit_pairs`.
+    /// `Solver::resplit_pairs`; with `ONE` for a scene of a single material
+    /// (`end_constants`).
     #[inline(always)]
-    fn group<P: Lane, A: CoupleLane<P>>(
+    fn group<P: Lane, A: CoupleLane<P>, const ONE: bool>(
         s: &Shared<P::Elem, A::Elem>,
         c: &mut Chunk<P::Elem, A::Elem>,
         g: usize,
@@ -165,8 +173,8 @@ mod avx2 {
         if !on.contains(&true) {
             return;
         }
-        let ci: [&SplitConstants; W] = i.map(|a| &u.consts[material[a] as usize]);
-        let cj: [&SplitConstants; W] = j.map(|a| &u.consts[material[a] as usize]);
+        let ci = end_constants::<ONE>(u.consts, material, i);
+        let cj = end_constants::<ONE>(u.consts, material, j);
         let pc: [&PairConstants; W] = class.map(|k| &u.rows[k as usize]);
         let q = [F::new(pc.map(|p| p.q0[0])), F::new(pc.map(|p| p.q0[1]))];
         let two_g = [F::new(ci.map(|x| x.two_g)), F::new(cj.map(|x| x.two_g))];

@@ -11,6 +11,9 @@ use crate::switching::PairView;
 struct Toy {
     e: IsotropicElastic,
     plastic: bool,
+    /// Materials of the response (3, or 1 for the kernels' single-material path; the
+    /// test packings use material 0 only).
+    materials: usize,
 }
 
 /// The toy's `k`: material 1 yields first, then material 2.
@@ -25,7 +28,7 @@ impl<D: Dim> ResponseFunction<D> for Toy {
     type State = Real;
     const HAS_CORRECTION: bool = true;
     fn materials(&self) -> usize {
-        3
+        self.materials
     }
     fn elastic(&self, _id: u16) -> &IsotropicElastic {
         &self.e
@@ -152,13 +155,29 @@ fn stepped_lanes<S: SwitchingCriterion<D3>>(
     lanes: Lanes,
     scheme: MeanStressScheme,
 ) -> Solver<D3, Toy, S> {
+    let toy = |e| Toy {
+        e,
+        plastic,
+        materials: 3,
+    };
+    stepped_toy(n, threads, toy, criterion, lanes, scheme)
+}
+
+/// [`stepped_lanes`] with the response `toy` of the elastic constants.
+fn stepped_toy<S: SwitchingCriterion<D3>>(
+    n: usize,
+    threads: usize,
+    toy: impl Fn(IsotropicElastic) -> Toy,
+    criterion: S,
+    lanes: Lanes,
+    scheme: MeanStressScheme,
+) -> Solver<D3, Toy, S> {
     let d = 1e-3;
     let packing = block(n, d);
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let mut cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
     cfg.mean_stress = scheme;
-    let mut s: Solver<D3, Toy, S> =
-        Solver::new(&packing, Toy { e, plastic }, criterion, cfg).unwrap();
+    let mut s: Solver<D3, Toy, S> = Solver::new(&packing, toy(e), criterion, cfg).unwrap();
     lanes.set(&mut s);
     let mut rnd = uniform(99);
     for a in 0..s.automata.len() {
@@ -277,13 +296,34 @@ fn pair_passes_in_lanes_are_bit_identical() {
     }
 }
 
+/// The four-pair normal update and re-split of a scene of a single material, which take
+/// its constants without a lookup per end, give the one-pair loops' bits too.
+#[test]
+fn pair_passes_in_lanes_are_bit_identical_with_one_material() {
+    let one_material = |e| Toy {
+        e,
+        plastic: true,
+        materials: 1,
+    };
+    let scheme = MeanStressScheme::default();
+    let a = stepped_toy(7, 1, one_material, Never, Lanes::Wide, scheme);
+    let b = stepped_toy(7, 1, one_material, Never, Lanes::One, scheme);
+    assert_eq!(a.consts.len(), 1);
+    assert!(a.timers.max_plastic_passes >= 2, "the re-split ran");
+    assert_same_bits(&a, &b, "one material");
+}
+
 /// A plastic toy solver on `packing`, its automata moving and spinning at random (from
 /// `seed`), slowly enough that only the weak materials yield; `skip` sets whether its
 /// corrector passes skip the chunks outside the plastic zone.
 fn moving_toy(packing: &Packing<D3>, skip: bool, seed: u64) -> Solver<D3, Toy> {
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
-    let toy = Toy { e, plastic: true };
+    let toy = Toy {
+        e,
+        plastic: true,
+        materials: 3,
+    };
     let mut s: Solver<D3, Toy> = Solver::new(packing, toy, Never, cfg).unwrap();
     s.plastic_work.skip_cold = skip;
     let mut rnd = uniform(seed);
@@ -414,7 +454,17 @@ fn stepped_2d(
     }
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let cfg = SolverConfig::new(StressMode::PlaneStrain, 5e-8);
-    let mut s: Solver<D2, Toy> = Solver::new(&packing, Toy { e, plastic }, Never, cfg).unwrap();
+    let mut s: Solver<D2, Toy> = Solver::new(
+        &packing,
+        Toy {
+            e,
+            plastic,
+            materials: 3,
+        },
+        Never,
+        cfg,
+    )
+    .unwrap();
     lanes.set(&mut s);
     for a in 0..s.automata.len() {
         s.automata.vel[a] = D2::vector(&[rnd(), rnd()]) * 0.1;

@@ -49,10 +49,9 @@ pub(super) fn run(
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{four, four_mut, pair_ends, within, F, W};
+    use super::super::lanes::{end_constants, four, four_mut, pair_ends, within, F, W};
     use super::super::update::normal_increment;
     use super::Shared;
-    use crate::material::SplitConstants;
     use crate::math::Real;
     use crate::solver::pair_class::PairConstants;
 
@@ -73,6 +72,22 @@ mod avx2 {
         lever: &mut [Real],
         work: &mut Real,
     ) -> usize {
+        if s.consts.len() == 1 {
+            groups_of::<true>(s, base, sigma, lever, work)
+        } else {
+            groups_of::<false>(s, base, sigma, lever, work)
+        }
+    }
+
+    /// The loop, with `ONE` for a scene of a single material (`end_constants`).
+    #[inline(always)]
+    fn groups_of<const ONE: bool>(
+        s: &Shared,
+        base: usize,
+        sigma: &mut [Real],
+        lever: &mut [Real],
+        work: &mut Real,
+    ) -> usize {
         let n = sigma.len() / W * W;
         // The automaton arrays cut to one length and the pair arrays read four at a time, so
         // that each index is checked once, not once per array.
@@ -87,8 +102,8 @@ mod avx2 {
             let (i, j) = pair_ends(s.ij, k0);
             let (i, j) = (within(i, na), within(j, na));
             let class: [u32; W] = four(s.class, k0);
-            let ci: [&SplitConstants; W] = i.map(|a| &s.consts[s.material[a] as usize]);
-            let cj: [&SplitConstants; W] = j.map(|a| &s.consts[s.material[a] as usize]);
+            let ci = end_constants::<ONE>(s.consts, s.material, i);
+            let cj = end_constants::<ONE>(s.consts, s.material, j);
             let pc: [&PairConstants; W] = class.map(|k| &s.rows[k as usize]);
             let dr = F::new(four(s.dr, k0));
             let pi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| dpivot[a]));
