@@ -8,6 +8,7 @@
 //! These types may only be used inside functions compiled with AVX2 enabled
 //! (`#[target_feature(enable = "avx2")]`), entered after the processor was checked.
 
+use super::pair_class::PairConstants;
 use crate::material::SplitConstants;
 use crate::math::Real;
 use std::arch::x86_64::*;
@@ -470,6 +471,44 @@ pub(super) fn end_constants<'a, const ONE: bool>(
         [&consts[0]; W]
     } else {
         ends.map(|a| &consts[material[a] as usize])
+    }
+}
+
+/// The constants of the classes `class` of four pairs, read as vectors: one broadcast per
+/// field when the four share a class (most groups in a lattice block), else four reads.
+/// The normal update reads four fields of its pairs' classes; with the broadcasts it takes
+/// 0.87-0.93 of its time (3D FCC, 1e3 to 1e5 automata, alternated steps of one process).
+/// The kinematics and the plastic re-split, whose arithmetic is larger, gained nothing
+/// measurable (0.98-1.03), so they read the four rows.
+#[derive(Clone, Copy)]
+pub(super) struct ClassLanes<'a> {
+    rows: [&'a PairConstants; W],
+    same: bool,
+}
+
+impl<'a> ClassLanes<'a> {
+    /// The rows of `class` in `rows`.
+    #[inline(always)]
+    pub(super) fn of(rows: &'a [PairConstants], class: [u32; W]) -> Self {
+        let same = class.iter().all(|&c| c == class[0]);
+        ClassLanes {
+            rows: if same {
+                [&rows[class[0] as usize]; W]
+            } else {
+                class.map(|k| &rows[k as usize])
+            },
+            same,
+        }
+    }
+
+    /// The field `f` of the four rows.
+    #[inline(always)]
+    pub(super) fn get(&self, f: impl Fn(&PairConstants) -> Real) -> F {
+        if self.same {
+            F::splat(f(self.rows[0]))
+        } else {
+            F::new(self.rows.map(f))
+        }
     }
 }
 

@@ -160,20 +160,18 @@ fn stepped_lanes<S: SwitchingCriterion<D3>>(
         plastic,
         materials: 3,
     };
-    stepped_toy(n, threads, toy, criterion, lanes, scheme)
+    stepped_toy(block(n, 1e-3), threads, toy, criterion, lanes, scheme)
 }
 
-/// [`stepped_lanes`] with the response `toy` of the elastic constants.
+/// [`stepped_lanes`] on `packing`, with the response `toy` of the elastic constants.
 fn stepped_toy<S: SwitchingCriterion<D3>>(
-    n: usize,
+    packing: Packing<D3>,
     threads: usize,
     toy: impl Fn(IsotropicElastic) -> Toy,
     criterion: S,
     lanes: Lanes,
     scheme: MeanStressScheme,
 ) -> Solver<D3, Toy, S> {
-    let d = 1e-3;
-    let packing = block(n, d);
     let e = IsotropicElastic::new(70e9, 0.3, 2700.0).unwrap();
     let mut cfg = SolverConfig::new(StressMode::ThreeD, 5e-8);
     cfg.mean_stress = scheme;
@@ -297,7 +295,9 @@ fn pair_passes_in_lanes_are_bit_identical() {
 }
 
 /// The four-pair normal update and re-split of a scene of a single material, which take
-/// its constants without a lookup per end, give the one-pair loops' bits too.
+/// its constants without a lookup per end, give the one-pair loops' bits too; on a block
+/// without jitter, whose groups of four pairs mostly share a class (one broadcast per
+/// constant) and partly do not.
 #[test]
 fn pair_passes_in_lanes_are_bit_identical_with_one_material() {
     let one_material = |e| Toy {
@@ -306,9 +306,19 @@ fn pair_passes_in_lanes_are_bit_identical_with_one_material() {
         materials: 1,
     };
     let scheme = MeanStressScheme::default();
-    let a = stepped_toy(7, 1, one_material, Never, Lanes::Wide, scheme);
-    let b = stepped_toy(7, 1, one_material, Never, Lanes::One, scheme);
+    // Every seventh pair with a larger face: a class of its own in the groups of four.
+    let lattice = || {
+        let mut packing = crate::test_packings::cubic(7, 1e-3, || 0.0);
+        for g in packing.pairs.iter_mut().step_by(7) {
+            g.area *= 1.1;
+        }
+        packing
+    };
+    let a = stepped_toy(lattice(), 1, one_material, Never, Lanes::Wide, scheme);
+    let b = stepped_toy(lattice(), 1, one_material, Never, Lanes::One, scheme);
     assert_eq!(a.consts.len(), 1);
+    let classes = a.pairs.classes.rows().len();
+    assert_eq!(classes, 2);
     assert!(a.timers.max_plastic_passes >= 2, "the re-split ran");
     assert_same_bits(&a, &b, "one material");
 }

@@ -49,11 +49,10 @@ pub(super) fn run(
 /// The AVX2 kernel.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::lanes::{end_constants, four, four_mut, pair_ends, within, F, W};
+    use super::super::lanes::{end_constants, four, four_mut, pair_ends, within, ClassLanes, F, W};
     use super::super::update::normal_increment;
     use super::Shared;
     use crate::math::Real;
-    use crate::solver::pair_class::PairConstants;
 
     super::super::avx2_kernel::two_builds!((
         s: &Shared,
@@ -104,19 +103,19 @@ mod avx2 {
             let class: [u32; W] = four(s.class, k0);
             let ci = end_constants::<ONE>(s.consts, s.material, i);
             let cj = end_constants::<ONE>(s.consts, s.material, j);
-            let pc: [&PairConstants; W] = class.map(|k| &s.rows[k as usize]);
+            let pc = ClassLanes::of(s.rows, class);
             let dr = F::new(four(s.dr, k0));
             let pi = F::new(ci.map(|x| x.c)) * F::new(i.map(|a| dpivot[a]));
             let pj = F::new(cj.map(|x| x.c)) * F::new(j.map(|a| dpivot[a]));
-            let w = F::new(pc.map(|p| p.weight));
-            let ds = normal_increment(dr, F::new(pc.map(|p| p.compliance)), w, pi, pj);
+            let w = pc.get(|p| p.weight);
+            let ds = normal_increment(dr, pc.get(|p| p.compliance), w, pi, pj);
             let sigma: &mut [Real; W] = four_mut(sigma, g);
             let lever: &mut [Real; W] = four_mut(lever, g);
             let s_old = F::new(*sigma);
             let s_new = s_old + ds;
-            let lever_new = F::new(*lever)
-                + F::new(pc.map(|p| p.q0[0])) * (ds - pi) / F::new(ci.map(|x| x.two_g));
-            let pair_work = F::new(pc.map(|p| p.area)) * (F::splat(0.5) * (s_old + s_new) * dr);
+            let lever_new =
+                F::new(*lever) + pc.get(|p| p.q0[0]) * (ds - pi) / F::new(ci.map(|x| x.two_g));
+            let pair_work = pc.get(|p| p.area) * (F::splat(0.5) * (s_old + s_new) * dr);
             let (s_new, lever_new, pair_work) =
                 (s_new.lanes(), lever_new.lanes(), pair_work.lanes());
             for l in 0..W {
