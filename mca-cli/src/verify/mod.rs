@@ -92,8 +92,6 @@ impl CaseResult {
     }
 }
 
-/// The `dimension` of a case's results: `3d` without a 2D stress mode, else
-/// `2d-plane-strain` or `2d-plane-stress`.
 /// The case-name suffix of a 2D stress mode: `-pe`, `-ps`, or none in 3D (`None`).
 fn mode_suffix(mode: Option<&str>) -> &'static str {
     match mode {
@@ -103,6 +101,8 @@ fn mode_suffix(mode: Option<&str>) -> &'static str {
     }
 }
 
+/// The `dimension` of a case's results: `3d` without a 2D stress mode, else
+/// `2d-plane-strain` or `2d-plane-stress`.
 fn dimension_name(mode: Option<&str>) -> String {
     match mode {
         None => "3d".into(),
